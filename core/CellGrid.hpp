@@ -1,0 +1,30 @@
+#pragma once
+// Uniform binning of wrapped positions into cells no smaller than the list cutoff, by a
+// counting sort: O(N), and the order inside a cell is the particle order, so a build
+// over the grid is deterministic.
+#include <cstdint>
+#include <vector>
+
+#include "core/Box.hpp"
+
+namespace grains {
+
+class CellGrid {
+public:
+    // Returns false (and bins nothing) when fewer than 3 cells fit along an axis: the
+    // 3x3 stencil would then visit a cell twice, and the caller falls back to all pairs.
+    bool bin(const double* x, const double* y, std::size_t n, const Box& box, double minCellSize);
+
+    int nx() const { return nx_; }
+    int ny() const { return ny_; }
+    int cellOf(std::size_t i) const { return cellOfParticle_[i]; }
+    // Particles of cell c are members()[start(c) .. start(c+1)).
+    std::int32_t start(int c) const { return cellStart_[static_cast<std::size_t>(c)]; }
+    const std::vector<std::int32_t>& members() const { return members_; }
+
+private:
+    int nx_ = 0, ny_ = 0;
+    std::vector<std::int32_t> cellOfParticle_, cellStart_, members_;
+};
+
+}  // namespace grains

@@ -1,0 +1,241 @@
+#include "core/Engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "core/Error.hpp"
+#include "kernels/PairForceReference.hpp"
+
+namespace grains {
+
+namespace {
+constexpr std::size_t kParticleBlock = 4096;  // fixed blocks: thread-count-independent sums
+
+std::size_t blocksOf(std::size_t n, std::size_t block) { return (n + block - 1) / block; }
+
+int historyComponentsFor(EffectSet e) {
+    if (!e.has(kFriction)) return 0;
+    return e.has(kProjectedHistory) ? 2 : 1;
+}
+}  // namespace
+
+Engine::Engine(ParticleStore particles, Box box, const EngineSettings& settings)
+    : p_(std::move(particles)), box_(box), settings_(settings) {
+    if (p_.size() < 2) throw InputError("a scene needs at least 2 particles");
+    for (std::size_t i = 0; i < p_.size(); ++i) rmax_ = std::max(rmax_, p_.radius[i]);
+    const double listRange = 2.0 * rmax_ + settings_.skin;
+    if (box_.lx <= 2.0 * listRange || box_.ly <= 2.0 * listRange)
+        throw InputError("box " + std::to_string(box_.lx) + " x " + std::to_string(box_.ly) +
+                         " is smaller than twice the list range " + std::to_string(listRange) +
+                         " (2 R_max + skin): a disk would meet its own periodic image");
+    settings_.threads = std::max(1, settings_.threads);
+    kernels_ = kernelsFor(settings_.effects, settings_.simd);
+    list_.setHistoryComponents(historyComponentsFor(settings_.effects));
+    rebuildList();
+    refreshForces();
+}
+
+void Engine::setEffects(EffectSet effects) {
+    const int before = list_.historyComponents(), after = historyComponentsFor(effects);
+    settings_.effects = effects;
+    kernels_ = kernelsFor(effects, settings_.simd);
+    if (before != after) list_.setHistoryComponents(after);
+    refreshForces();
+}
+
+void Engine::setAxisControl(int axis, AxisControl control) {
+    if (control.mode == AxisMode::StrainRate) {
+        control.referenceLength = axis == 0 ? box_.lx : box_.ly;
+        control.referenceTime = time_;
+    }
+    controls_[static_cast<std::size_t>(axis)] = control;
+}
+
+void Engine::refreshForces() { computeForces(false, false); }
+
+double Engine::stableTimeStep() const {
+    // The stiffest oscillator is a pair of the lightest particles: omega^2 = 2 k_n / m_min.
+    double mmin = p_.mass[0];
+    for (std::size_t i = 1; i < p_.size(); ++i) mmin = std::min(mmin, p_.mass[i]);
+    return 2.0 / std::sqrt(2.0 * settings_.contact.kn / mmin);
+}
+
+void Engine::rebuildList() {
+    const std::size_t n = p_.size();
+    for (std::size_t i = 0; i < n; ++i) {
+        const double sx = std::floor(p_.x[i] / box_.lx), sy = std::floor(p_.y[i] / box_.ly);
+        if (sx != 0.0) {
+            p_.x[i] -= sx * box_.lx;
+            p_.imageX[i] += static_cast<std::int32_t>(sx);
+        }
+        if (sy != 0.0) {
+            p_.y[i] -= sy * box_.ly;
+            p_.imageY[i] += static_cast<std::int32_t>(sy);
+        }
+        // Rounding can land exactly on the upper edge.
+        if (p_.x[i] >= box_.lx) p_.x[i] = 0.0, ++p_.imageX[i];
+        if (p_.y[i] >= box_.ly) p_.y[i] = 0.0, ++p_.imageY[i];
+    }
+    const bool sortDue = settings_.sortEvery > 0 && (list_.builds() == 0 || step_ - lastSortStep_ >= settings_.sortEvery);
+    if (sortDue && sortGrid_.bin(p_.x.data(), p_.y.data(), n, box_, 2.0 * rmax_ + settings_.skin)) {
+        const auto& order = sortGrid_.members();
+        p_.permute(order);
+        list_.relabel(order);
+        lastSortStep_ = step_;
+    }
+    list_.build(p_, box_, settings_.skin, settings_.threads);
+    p_.xBuild.assign(p_.x.begin(), p_.x.end());
+    p_.yBuild.assign(p_.y.begin(), p_.y.end());
+    boxAtBuild_ = box_;
+    const std::size_t pairs = list_.pairCount();
+    pairFx_.resize(pairs);
+    pairFy_.resize(pairs);
+    pairTq_.resize(pairs);
+}
+
+void Engine::computeForces(bool updateHistory, bool kick) {
+    const std::size_t pairs = list_.pairCount();
+    const PairInputs in{list_.pairI.data(), list_.pairJ.data(), pairs, p_.x.data(), p_.y.data(),
+                        p_.vx.data(), p_.vy.data(), p_.omega.data(), p_.radius.data(),
+                        p_.mass.data(), box_.lx, box_.ly};
+    const PairOutputs out{pairFx_.data(), pairFy_.data(), pairTq_.data(), list_.history0.data(),
+                          list_.history1.data()};
+    const std::size_t nb = blocksOf(pairs, kPairBlock);
+    blockSums_.assign(nb, PairBlockSums{});
+    const auto pairKernel = kernels_.pairForces;
+    const EffectSet effects = settings_.effects;
+    const ContactParams cp = settings_.contact;
+#pragma omp parallel for schedule(static) num_threads(settings_.threads)
+    for (std::size_t b = 0; b < nb; ++b) {
+        const std::size_t begin = b * kPairBlock, end = std::min(pairs, begin + kPairBlock);
+        if (pairKernel)
+            pairKernel(cp, in, out, begin, end, updateHistory, blockSums_[b]);
+        else
+            pairForcesReference(effects, cp, in, out, begin, end, updateHistory, blockSums_[b]);
+    }
+    sums_ = PairBlockSums{};
+    for (const auto& s : blockSums_) sums_ += s;
+
+    const std::size_t n = p_.size();
+    const ForceSumArgs fa{list_.rowStart.data(), list_.colStart.data(), list_.colPair.data(),
+                          pairFx_.data(), pairFy_.data(), pairTq_.data(), p_.radius.data(),
+                          p_.mass.data(), p_.invMass.data(), p_.invInertia.data(), p_.vx.data(),
+                          p_.vy.data(), p_.omega.data(), p_.fx.data(), p_.fy.data(),
+                          p_.torque.data(), n, cp.dt, settings_.dragRate, kick};
+    const auto sumFn = kernels_.sumForcesAndKick;
+    const std::size_t np = blocksOf(n, kParticleBlock);
+#pragma omp parallel for schedule(static) num_threads(settings_.threads)
+    for (std::size_t b = 0; b < np; ++b)
+        sumFn(fa, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock));
+}
+
+void Engine::step(std::int64_t count) {
+    const std::size_t n = p_.size();
+    const std::size_t np = blocksOf(n, kParticleBlock);
+    const double listRange = 2.0 * rmax_ + settings_.skin;
+    for (std::int64_t s = 0; s < count; ++s) {
+        const KickDriftArgs ka{p_.x.data(), p_.y.data(), p_.vx.data(), p_.vy.data(),
+                               p_.omega.data(), p_.fx.data(), p_.fy.data(), p_.torque.data(),
+                               p_.invMass.data(), p_.invInertia.data(), p_.xBuild.data(),
+                               p_.yBuild.data(), n, settings_.contact.dt};
+        const auto kd = kernels_.kickDrift;
+        double maxDisp2 = 0.0;
+#pragma omp parallel for schedule(static) num_threads(settings_.threads) reduction(max : maxDisp2)
+        for (std::size_t b = 0; b < np; ++b)
+            maxDisp2 = std::max(maxDisp2, kd(ka, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock)));
+        // Positions and build positions move together under the box map, so the
+        // displacement is the non-affine part; the affine change of a listed separation
+        // is bounded by the box strain since the build times the list range.
+        const double boxStrain = std::max(std::fabs(box_.lx / boxAtBuild_.lx - 1.0),
+                                          std::fabs(box_.ly / boxAtBuild_.ly - 1.0));
+        if (2.0 * std::sqrt(maxDisp2) + boxStrain * listRange > settings_.skin) rebuildList();
+        computeForces(true, true);
+        ++step_;
+        time_ += settings_.contact.dt;
+        applyBoxControls();
+    }
+}
+
+void Engine::scaleAxis(int axis, double factor) {
+    double* pos = axis == 0 ? p_.x.data() : p_.y.data();
+    double* build = axis == 0 ? p_.xBuild.data() : p_.yBuild.data();
+    const std::size_t n = p_.size();
+    for (std::size_t i = 0; i < n; ++i) {
+        pos[i] *= factor;
+        build[i] *= factor;
+    }
+    (axis == 0 ? box_.lx : box_.ly) *= factor;
+}
+
+double Engine::kineticStress(int a, int b) const {
+    const double* va = a == 0 ? p_.vx.data() : p_.vy.data();
+    const double* vb = b == 0 ? p_.vx.data() : p_.vy.data();
+    double sum = 0.0;
+    for (std::size_t i = 0; i < p_.size(); ++i) sum += p_.mass[i] * va[i] * vb[i];
+    return -sum / box_.area();
+}
+
+void Engine::applyBoxControls() {
+    const double area = box_.area();
+    const double stress[2] = {-sums_.wxx / area, -sums_.wyy / area};
+    double factors[2] = {1.0, 1.0};
+    for (int axis = 0; axis < 2; ++axis) {
+        const AxisControl& c = controls_[static_cast<std::size_t>(axis)];
+        const double length = axis == 0 ? box_.lx : box_.ly;
+        if (c.mode == AxisMode::StrainRate) {
+            const double target = c.referenceLength * (1.0 + c.rate * (time_ - c.referenceTime));
+            factors[axis] = target / length;
+        } else if (c.mode == AxisMode::Stress) {
+            double sigma = stress[axis];
+            if (settings_.kineticInBarostat) sigma += kineticStress(axis, axis);
+            const double arg = 1.0 - settings_.contact.dt / c.period * (sigma - c.target) / c.modulus;
+            if (!(arg > 0.0))
+                throw RunError("barostat on axis " + std::string(axis == 0 ? "x" : "y") +
+                               " asked for a non-positive dilation at step " + std::to_string(step_) +
+                               ": stress " + std::to_string(sigma) + " far from target " +
+                               std::to_string(c.target) + " (raise period or modulus)");
+            factors[axis] = std::cbrt(arg);
+        }
+    }
+    for (int axis = 0; axis < 2; ++axis)
+        if (factors[axis] != 1.0) scaleAxis(axis, factors[axis]);
+}
+
+Observables Engine::observe() const {
+    Observables o;
+    o.step = step_;
+    o.time = time_;
+    o.lx = box_.lx;
+    o.ly = box_.ly;
+    const double area = box_.area();
+    o.sxx = -sums_.wxx / area;
+    o.syy = -sums_.wyy / area;
+    o.sxy = -sums_.wxy / area;
+    o.contacts = sums_.contacts;
+    o.sliding = sums_.sliding;
+    o.meanOverlap = sums_.contacts > 0 ? sums_.overlap / sums_.contacts : 0.0;
+    // Fixed-block sums, blocks in order: the same bits for any thread count.
+    const std::size_t n = p_.size();
+    double kxx = 0, kyy = 0, kxy = 0, ekin = 0, erot = 0;
+    for (std::size_t b0 = 0; b0 < n; b0 += kParticleBlock) {
+        double bxx = 0, byy = 0, bxy = 0, bek = 0, ber = 0;
+        for (std::size_t i = b0; i < std::min(n, b0 + kParticleBlock); ++i) {
+            const double m = p_.mass[i];
+            bxx += m * p_.vx[i] * p_.vx[i];
+            byy += m * p_.vy[i] * p_.vy[i];
+            bxy += m * p_.vx[i] * p_.vy[i];
+            ber += p_.omega[i] * p_.omega[i] / p_.invInertia[i];
+        }
+        bek = 0.5 * (bxx + byy);
+        kxx += bxx, kyy += byy, kxy += bxy, ekin += bek, erot += 0.5 * ber;
+    }
+    o.kxx = -kxx / area;
+    o.kyy = -kyy / area;
+    o.kxy = -kxy / area;
+    o.ekin = ekin;
+    o.erot = erot;
+    return o;
+}
+
+}  // namespace grains

@@ -1,0 +1,90 @@
+#pragma once
+// The engine: particles, box, Verlet list with contact history, and the kernels chosen
+// once for the scene's effects. Protocols drive it through step(), the axis controls and
+// the observables; it owns no policy about output.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "core/AlignedVector.hpp"
+#include "core/Box.hpp"
+#include "core/BoxControl.hpp"
+#include "core/CellGrid.hpp"
+#include "core/Observables.hpp"
+#include "core/ParticleStore.hpp"
+#include "core/VerletList.hpp"
+#include "kernels/EffectDispatch.hpp"
+#include "kernels/PairKernelTypes.hpp"
+
+namespace grains {
+
+struct EngineSettings {
+    ContactParams contact;
+    double dragRate = 0.5;
+    double skin = 0.3;
+    std::int64_t sortEvery = 1000;  // steps between re-sorts along cells (0: never)
+    int threads = 1;
+    bool simd = true;               // false: the scalar reference kernel
+    bool kineticInBarostat = false;
+    EffectSet effects;
+};
+
+class Engine {
+public:
+    Engine(ParticleStore particles, Box box, const EngineSettings& settings);
+
+    // Advances n steps: kick-drift, list check, forces, kick, box controls.
+    void step(std::int64_t n = 1);
+
+    // Switches the compiled effect set (compress runs frictionless, then friction is
+    // switched on); history is kept when both sets have the same kind, cleared otherwise.
+    void setEffects(EffectSet effects);
+    EffectSet effects() const { return settings_.effects; }
+    void setContact(const ContactParams& contact) { settings_.contact = contact; }
+    const EngineSettings& settings() const { return settings_; }
+
+    void setAxisControl(int axis, AxisControl control);
+    const AxisControl& axisControl(int axis) const { return controls_[static_cast<std::size_t>(axis)]; }
+
+    // Stress and counts from the last force evaluation; kinetic parts from the current velocities.
+    Observables observe() const;
+    const ParticleStore& particles() const { return p_; }
+    ParticleStore& mutableParticles() { return p_; }
+    const Box& box() const { return box_; }
+    const VerletList& list() const { return list_; }
+    double time() const { return time_; }
+    std::int64_t stepCount() const { return step_; }
+    std::int64_t listBuilds() const { return list_.builds(); }
+
+    // Recomputes forces at the current state without advancing the history (LAMMPS's
+    // set-up evaluation): called at construction and after external changes.
+    void refreshForces();
+
+    // The largest time step for which the stiffest contact stays stable (Verlet: 2/omega_max).
+    double stableTimeStep() const;
+
+private:
+    void rebuildList();
+    void computeForces(bool updateHistory, bool kick);
+    void applyBoxControls();
+    void scaleAxis(int axis, double factor);
+    double kineticStress(int a, int b) const;
+
+    ParticleStore p_;
+    Box box_;
+    EngineSettings settings_;
+    KernelSet kernels_{};
+    VerletList list_;
+    CellGrid sortGrid_;
+    AlignedVector<double> pairFx_, pairFy_, pairTq_;
+    std::vector<PairBlockSums> blockSums_;
+    PairBlockSums sums_;
+    std::array<AxisControl, 2> controls_{};
+    Box boxAtBuild_;
+    double time_ = 0.0;
+    std::int64_t step_ = 0;
+    std::int64_t lastSortStep_ = 0;
+    double rmax_ = 0.0;
+};
+
+}  // namespace grains

@@ -1,0 +1,172 @@
+#include "core/VerletList.hpp"
+
+#include <algorithm>
+#include <numeric>
+#include <vector>
+
+namespace grains {
+
+namespace {
+
+inline std::uint64_t pairKey(std::int32_t i, std::int32_t j) {
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(i)) << 32) |
+           static_cast<std::uint32_t>(j);
+}
+
+// Visits the candidate partners j > i of particle i, in ascending cell then slot order.
+template <class Visit>
+void forEachCandidate(const CellGrid& grid, std::size_t i, Visit&& visit) {
+    const int c = grid.cellOf(i);
+    const int cx = c % grid.nx(), cy = c / grid.nx();
+    const auto& members = grid.members();
+    for (int oy = -1; oy <= 1; ++oy) {
+        const int ny = (cy + oy + grid.ny()) % grid.ny();
+        for (int ox = -1; ox <= 1; ++ox) {
+            const int nxc = (cx + ox + grid.nx()) % grid.nx();
+            const int nc = ny * grid.nx() + nxc;
+            for (std::int32_t m = grid.start(nc); m < grid.start(nc + 1); ++m) {
+                const std::int32_t j = members[static_cast<std::size_t>(m)];
+                if (static_cast<std::size_t>(j) > i) visit(j);
+            }
+        }
+    }
+}
+
+}  // namespace
+
+void VerletList::setHistoryComponents(int components) {
+    historyComponents_ = components;
+    history0.assign(components >= 1 ? pairI.size() : 0, 0.0);
+    history1.assign(components >= 2 ? pairI.size() : 0, 0.0);
+}
+
+void VerletList::build(const ParticleStore& p, const Box& box, double skin, int threads) {
+    const std::size_t n = p.size();
+    double rmax = 0.0;
+    for (std::size_t i = 0; i < n; ++i) rmax = std::max(rmax, p.radius[i]);
+    usedCells_ = grid_.bin(p.x.data(), p.y.data(), n, box, 2.0 * rmax + skin);
+
+    const double* x = p.x.data();
+    const double* y = p.y.data();
+    const double* r = p.radius.data();
+    const double lx = box.lx, ly = box.ly;
+    auto within = [&](std::size_t i, std::int32_t j) {
+        const double dx = Box::minimumImage(x[i] - x[j], lx);
+        const double dy = Box::minimumImage(y[i] - y[j], ly);
+        const double cut = r[i] + r[j] + skin;
+        return dx * dx + dy * dy < cut * cut;
+    };
+    auto forEachPartner = [&](std::size_t i, auto&& visit) {
+        if (usedCells_) {
+            forEachCandidate(grid_, i, [&](std::int32_t j) {
+                if (within(i, j)) visit(j);
+            });
+        } else {
+            for (std::size_t j = i + 1; j < n; ++j)
+                if (within(i, static_cast<std::int32_t>(j))) visit(static_cast<std::int32_t>(j));
+        }
+    };
+
+    // Count, prefix-sum, fill: each row is written by one thread, so the list is the same
+    // for any thread count.
+    std::vector<std::int32_t> counts(n + 1, 0);
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::size_t i = 0; i < n; ++i) {
+        std::int32_t c = 0;
+        forEachPartner(i, [&](std::int32_t) { ++c; });
+        counts[i + 1] = c;
+    }
+    AlignedVector<std::int32_t> newRowStart(n + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) newRowStart[i + 1] = newRowStart[i] + counts[i + 1];
+    const std::size_t pairs = static_cast<std::size_t>(newRowStart[n]);
+    AlignedVector<std::int32_t> newI(pairs), newJ(pairs);
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::size_t i = 0; i < n; ++i) {
+        std::int32_t k = newRowStart[i];
+        const std::int32_t begin = k;
+        forEachPartner(i, [&](std::int32_t j) {
+            newI[static_cast<std::size_t>(k)] = static_cast<std::int32_t>(i);
+            newJ[static_cast<std::size_t>(k++)] = j;
+        });
+        std::sort(newJ.begin() + begin, newJ.begin() + k);
+    }
+
+    AlignedVector<std::int32_t> oldI, oldJ;
+    AlignedVector<double> oldH0, oldH1;
+    oldI.swap(pairI);
+    oldJ.swap(pairJ);
+    oldH0.swap(history0);
+    oldH1.swap(history1);
+    rowStart.swap(newRowStart);
+    pairI.swap(newI);
+    pairJ.swap(newJ);
+    mergeHistory(oldI, oldJ, oldH0, oldH1);
+    buildTranspose(n);
+    ++builds_;
+}
+
+void VerletList::mergeHistory(const AlignedVector<std::int32_t>& oldI,
+                              const AlignedVector<std::int32_t>& oldJ,
+                              const AlignedVector<double>& oldH0,
+                              const AlignedVector<double>& oldH1) {
+    const std::size_t pairs = pairI.size();
+    history0.assign(historyComponents_ >= 1 ? pairs : 0, 0.0);
+    history1.assign(historyComponents_ >= 2 ? pairs : 0, 0.0);
+    if (historyComponents_ == 0 || oldH0.empty()) return;
+    std::size_t o = 0;
+    for (std::size_t k = 0; k < pairs; ++k) {
+        const std::uint64_t key = pairKey(pairI[k], pairJ[k]);
+        while (o < oldI.size() && pairKey(oldI[o], oldJ[o]) < key) ++o;
+        if (o < oldI.size() && pairKey(oldI[o], oldJ[o]) == key) {
+            history0[k] = oldH0[o];
+            if (historyComponents_ >= 2 && !oldH1.empty()) history1[k] = oldH1[o];
+        }
+    }
+}
+
+void VerletList::buildTranspose(std::size_t n) {
+    colStart.assign(n + 1, 0);
+    for (std::int32_t j : pairJ) ++colStart[static_cast<std::size_t>(j) + 1];
+    for (std::size_t i = 0; i < n; ++i) colStart[i + 1] += colStart[i];
+    colPair.resize(pairJ.size());
+    std::vector<std::int32_t> fill(colStart.begin(), colStart.end() - 1);
+    for (std::size_t k = 0; k < pairJ.size(); ++k)
+        colPair[static_cast<std::size_t>(fill[static_cast<std::size_t>(pairJ[k])]++)] =
+            static_cast<std::int32_t>(k);
+}
+
+void VerletList::relabel(std::span<const std::int32_t> order) {
+    std::vector<std::int32_t> newSlot(order.size());
+    for (std::size_t s = 0; s < order.size(); ++s) newSlot[static_cast<std::size_t>(order[s])] = static_cast<std::int32_t>(s);
+    const std::size_t pairs = pairI.size();
+    std::vector<std::size_t> perm(pairs);
+    AlignedVector<std::int32_t> a(pairs), b(pairs);
+    std::vector<double> sign(pairs, 1.0);
+    for (std::size_t k = 0; k < pairs; ++k) {
+        const std::int32_t i = newSlot[static_cast<std::size_t>(pairI[k])];
+        const std::int32_t j = newSlot[static_cast<std::size_t>(pairJ[k])];
+        a[k] = std::min(i, j);
+        b[k] = std::max(i, j);
+        // A pair whose members swap sees its history from the other side: the vector
+        // displacement of i relative to j flips; the scalar along e_t does not, because
+        // e_t flips with e_n.
+        if (i > j && historyComponents_ == 2) sign[k] = -1.0;
+    }
+    std::iota(perm.begin(), perm.end(), std::size_t{0});
+    std::sort(perm.begin(), perm.end(), [&](std::size_t u, std::size_t v) {
+        return pairKey(a[u], b[u]) < pairKey(a[v], b[v]);
+    });
+    AlignedVector<double> h0(history0.size()), h1(history1.size());
+    for (std::size_t k = 0; k < pairs; ++k) {
+        const std::size_t o = perm[k];
+        pairI[k] = a[o];
+        pairJ[k] = b[o];
+        if (!history0.empty()) h0[k] = sign[o] * history0[o];
+        if (!history1.empty()) h1[k] = sign[o] * history1[o];
+    }
+    history0.swap(h0);
+    history1.swap(h1);
+    // rowStart/colStart are stale until the next build, which the engine does right away.
+}
+
+}  // namespace grains

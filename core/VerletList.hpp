@@ -1,0 +1,55 @@
+#pragma once
+// Half Verlet list (i < j) in CSR layout with the contact history stored beside it, one
+// slot per listed pair. Pairs are sorted by (i, j), so a rebuild carries the history over
+// by merging the old and the new sorted keys: O(pairs), never a search.
+//
+// The transpose (for each particle, the pairs where it is the second member, in pair
+// order) lets forces be summed per particle in a fixed order: bitwise the same result
+// for any thread count.
+#include <cstdint>
+#include <span>
+
+#include "core/AlignedVector.hpp"
+#include "core/Box.hpp"
+#include "core/CellGrid.hpp"
+#include "core/ParticleStore.hpp"
+
+namespace grains {
+
+class VerletList {
+public:
+    // Lists every pair with |r_ij| < R_i + R_j + skin (positions must be wrapped) and
+    // carries the history of pairs listed before over to the new list.
+    void build(const ParticleStore& p, const Box& box, double skin, int threads);
+
+    // After the store was permuted (new slot s holds old slot order[s]): relabels the
+    // listed pairs so that the next build still finds their history.
+    void relabel(std::span<const std::int32_t> order);
+
+    // History components per pair: 0 (frictionless), 1 (scalar along e_t), 2 (vector).
+    void setHistoryComponents(int components);
+    int historyComponents() const { return historyComponents_; }
+
+    std::size_t pairCount() const { return pairI.size(); }
+    std::size_t particleCount() const { return rowStart.empty() ? 0 : rowStart.size() - 1; }
+    std::int64_t builds() const { return builds_; }
+    bool usedCells() const { return usedCells_; }
+
+    AlignedVector<std::int32_t> rowStart;  // pairs of row i: [rowStart[i], rowStart[i+1])
+    AlignedVector<std::int32_t> pairI, pairJ;
+    AlignedVector<std::int32_t> colStart;  // pairs where j is second: colPair[colStart[j] ..]
+    AlignedVector<std::int32_t> colPair;
+    AlignedVector<double> history0, history1;
+
+private:
+    void mergeHistory(const AlignedVector<std::int32_t>& oldI, const AlignedVector<std::int32_t>& oldJ,
+                      const AlignedVector<double>& oldH0, const AlignedVector<double>& oldH1);
+    void buildTranspose(std::size_t n);
+
+    CellGrid grid_;
+    int historyComponents_ = 0;
+    std::int64_t builds_ = 0;
+    bool usedCells_ = false;
+};
+
+}  // namespace grains

@@ -1,0 +1,64 @@
+#include "kernels/EffectDispatch.hpp"
+
+#include <stdexcept>
+
+#include "kernels/PairForceSimd.hpp"
+
+namespace grains {
+
+namespace {
+
+#define GRAINS_COUNT(bits) +1
+static_assert(0 GRAINS_EFFECT_SETS_SEED(GRAINS_COUNT) GRAINS_EFFECT_SETS_LAMMPS(GRAINS_COUNT) == 76);
+#undef GRAINS_COUNT
+#define GRAINS_CHECK(bits) static_assert(isCanonical(bits));
+GRAINS_EFFECT_SETS_SEED(GRAINS_CHECK)
+GRAINS_EFFECT_SETS_LAMMPS(GRAINS_CHECK)
+#undef GRAINS_CHECK
+
+PairKernelFn simdPairKernel(std::uint32_t bits) {
+    switch (bits) {
+#define GRAINS_CASE(b) \
+    case b:            \
+        return &pairForcesSimd<b>;
+        GRAINS_EFFECT_SETS_SEED(GRAINS_CASE)
+        GRAINS_EFFECT_SETS_LAMMPS(GRAINS_CASE)
+#undef GRAINS_CASE
+        default:
+            throw std::invalid_argument("no kernel for effect set " + describe(EffectSet{bits}));
+    }
+}
+
+}  // namespace
+
+KernelSet kernelsFor(EffectSet e, bool simd) {
+    if (!isCanonical(e.bits))
+        throw std::invalid_argument("non-canonical effect set " + describe(e));
+    KernelSet k{};
+    k.pairForces = simd ? simdPairKernel(e.bits) : nullptr;
+    const bool rot = e.has(kRotation), drag = e.has(kGlobalDrag);
+    k.kickDrift = rot ? &kickDrift<true> : &kickDrift<false>;
+    k.sumForcesAndKick = rot ? (drag ? &sumForcesAndKick<true, true> : &sumForcesAndKick<true, false>)
+                             : (drag ? &sumForcesAndKick<false, true> : &sumForcesAndKick<false, false>);
+    return k;
+}
+
+std::string describe(EffectSet e) {
+    if (e.bits == 0) return "none";
+    std::string s;
+    auto add = [&](std::uint32_t bit, const char* name) {
+        if (!e.has(bit)) return;
+        if (!s.empty()) s.push_back('+');
+        s.append(name);
+    };
+    add(kFriction, "friction");
+    add(kTangentialDrag, "tangential_drag");
+    add(kNormalDrag, "normal_drag");
+    add(kRotation, "rotation");
+    add(kGlobalDrag, "global_drag");
+    add(kTotalCoulomb, "lammps_coulomb");
+    add(kProjectedHistory, "projected_history");
+    return s;
+}
+
+}  // namespace grains

@@ -1,0 +1,40 @@
+#pragma once
+// Velocity-Verlet in the order of LAMMPS's nve/sphere: half kick and drift before the
+// forces, the second half kick after them. Forces see the half-step velocities, as in
+// LAMMPS (drag and pair damping included). Rotation and global drag are compile-time
+// switches; the second pass fuses the per-particle force sum with drag and the kick.
+#include <cstddef>
+#include <cstdint>
+
+namespace grains {
+
+struct KickDriftArgs {
+    double *x, *y, *vx, *vy, *omega;
+    const double *fx, *fy, *torque, *invMass, *invInertia;
+    const double *xBuild, *yBuild;
+    std::size_t n;
+    double dt;
+};
+
+// v += dt/2 f/m; x += dt v; omega += dt/2 tau/I. Returns the largest squared
+// displacement since the last list build.
+template <bool Rotation>
+double kickDrift(const KickDriftArgs& a, std::size_t begin, std::size_t end);
+
+struct ForceSumArgs {
+    const std::int32_t *rowStart, *colStart, *colPair;
+    const double *pairFx, *pairFy, *pairTq;
+    const double *radius, *mass, *invMass, *invInertia;
+    double *vx, *vy, *omega;
+    double *fx, *fy, *torque;
+    std::size_t n;
+    double dt, dragRate;
+    bool kick;  // false on the set-up evaluation: forces only
+};
+
+// Sums each particle's pair forces in list order (rows, then the transpose), adds the
+// global drag -m v rate and applies the second half kick.
+template <bool Rotation, bool GlobalDrag>
+void sumForcesAndKick(const ForceSumArgs& a, std::size_t begin, std::size_t end);
+
+}  // namespace grains

@@ -1,0 +1,191 @@
+// Body of the SIMD contact kernel; included only by the PairForceSimd*.cpp files that
+// instantiate it. Same equations, same order of operations as PairForceReference.cpp.
+#include <immintrin.h>
+
+#include <algorithm>
+#include <xsimd/xsimd.hpp>
+
+#include "kernels/PairForceSimd.hpp"
+
+namespace grains {
+namespace simd {
+
+using Arch = xsimd::default_arch;
+using Batch = xsimd::batch<double, Arch>;
+inline constexpr std::size_t W = Batch::size;
+
+// Gathers base[idx[l]] for the W lanes: one vgatherdpd on AVX-512 and AVX2.
+inline Batch gather(const double* base, const std::int32_t* idx) {
+#if defined(__AVX512F__)
+    static_assert(W == 8);
+    return Batch(_mm512_i32gather_pd(_mm256_load_si256(reinterpret_cast<const __m256i*>(idx)),
+                                     base, 8));
+#elif defined(__AVX2__)
+    static_assert(W == 4);
+    return Batch(_mm256_i32gather_pd(base, _mm_load_si128(reinterpret_cast<const __m128i*>(idx)), 8));
+#else
+    alignas(64) double lanes[W];
+    for (std::size_t l = 0; l < W; ++l) lanes[l] = base[idx[l]];
+    return Batch::load_aligned(lanes);
+#endif
+}
+
+// Loads W consecutive pair values; lanes past `valid` repeat the last valid one.
+inline Batch loadPairs(const double* p, std::size_t k, std::size_t valid) {
+    if (valid == W) return Batch::load_unaligned(p + k);
+    alignas(64) double lanes[W];
+    for (std::size_t l = 0; l < W; ++l) lanes[l] = p[k + std::min(l, valid - 1)];
+    return Batch::load_aligned(lanes);
+}
+
+inline void storePairs(double* p, std::size_t k, std::size_t valid, const Batch& v) {
+    if (valid == W) {
+        v.store_unaligned(p + k);
+        return;
+    }
+    alignas(64) double lanes[W];
+    v.store_aligned(lanes);
+    for (std::size_t l = 0; l < valid; ++l) p[k + l] = lanes[l];
+}
+
+}  // namespace simd
+
+template <std::uint32_t Bits>
+void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOutputs& out,
+                    std::size_t begin, std::size_t end, bool updateHistory, PairBlockSums& sums) {
+    using simd::Batch;
+    using simd::W;
+    constexpr EffectSet E{Bits};
+    constexpr bool kFric = E.has(kFriction), kTDrag = E.has(kTangentialDrag);
+    constexpr bool kProj = E.has(kProjectedHistory), kTotal = E.has(kTotalCoulomb);
+
+    const Batch zero(0.0), one(1.0);
+    const Batch lx(in.lx), ly(in.ly), invLx(1.0 / in.lx), invLy(1.0 / in.ly);
+    const Batch kn(cp.kn), kt(cp.kt), mu(cp.mu), gn(cp.gammaN), gt(cp.gammaT);
+    const Batch dt(updateHistory ? cp.dt : 0.0);
+    const Batch invKt(cp.kt > 0.0 ? 1.0 / cp.kt : 0.0);
+    Batch sWxx(0.0), sWyy(0.0), sWxy(0.0), sOverlap(0.0), sContacts(0.0), sSliding(0.0);
+    alignas(64) std::int32_t ii[W], jj[W];
+
+    // Cost per pair: 12 gathers (8 without velocities), ~60 flops with friction, 5 stores.
+    for (std::size_t k = begin; k < end; k += W) {
+        const std::size_t valid = std::min(W, end - k);
+        for (std::size_t l = 0; l < W; ++l) {
+            ii[l] = in.pairI[k + std::min(l, valid - 1)];
+            jj[l] = in.pairJ[k + std::min(l, valid - 1)];
+        }
+        const Batch xi = simd::gather(in.x, ii), xj = simd::gather(in.x, jj);
+        const Batch yi = simd::gather(in.y, ii), yj = simd::gather(in.y, jj);
+        const Batch ri = simd::gather(in.radius, ii), rj = simd::gather(in.radius, jj);
+        Batch dx = xi - xj, dy = yi - yj;
+        dx = dx - lx * xsimd::nearbyint(dx * invLx);
+        dy = dy - ly * xsimd::nearbyint(dy * invLy);
+        const Batch rsq = dx * dx + dy * dy;
+        const Batch radsum = ri + rj;
+        const auto touch = rsq < radsum * radsum;
+        const Batch r = xsimd::sqrt(rsq);
+        const Batch rinv = xsimd::select(r > zero, one / r, zero);
+        const Batch enx = dx * rinv, eny = dy * rinv;
+        const Batch delta = radsum - r;
+
+        Batch fn = kn * delta;
+        Batch ftx(0.0), fty(0.0);
+        auto slides = touch && (zero > one);  // all false
+        constexpr bool kVelocities = E.has(kNormalDrag) || E.tangential();
+        if constexpr (kVelocities) {
+            const Batch vrx = simd::gather(in.vx, ii) - simd::gather(in.vx, jj);
+            const Batch vry = simd::gather(in.vy, ii) - simd::gather(in.vy, jj);
+            const Batch vn = vrx * enx + vry * eny;
+            const Batch mi = simd::gather(in.mass, ii), mj = simd::gather(in.mass, jj);
+            const Batch meff = mi * mj / (mi + mj);
+            if constexpr (E.has(kNormalDrag)) fn = fn - meff * gn * vn;
+            if constexpr (E.tangential()) {
+                Batch wsum(0.0);
+                if constexpr (E.has(kRotation))
+                    wsum = ri * simd::gather(in.omega, ii) + rj * simd::gather(in.omega, jj);
+                const Batch vtx = vrx - vn * enx + eny * wsum;
+                const Batch vty = vry - vn * eny - enx * wsum;
+                Batch dragx(0.0), dragy(0.0);
+                if constexpr (kTDrag) {
+                    dragx = -(meff * gt * vtx);
+                    dragy = -(meff * gt * vty);
+                }
+                if constexpr (!kFric) {
+                    ftx = dragx;
+                    fty = dragy;
+                } else {
+                    Batch hx, hy;
+                    if constexpr (kProj) {
+                        hx = simd::loadPairs(out.history0, k, valid) + vtx * dt;
+                        hy = simd::loadPairs(out.history1, k, valid) + vty * dt;
+                    } else {
+                        const Batch xi0 = simd::loadPairs(out.history0, k, valid) +
+                                          (-eny * vtx + enx * vty) * dt;
+                        hx = -eny * xi0;
+                        hy = enx * xi0;
+                    }
+                    const Batch hmag = xsimd::sqrt(hx * hx + hy * hy);
+                    if constexpr (kProj) {
+                        if (updateHistory) {
+                            const Batch hn = hx * enx + hy * eny;
+                            hx = hx - hn * enx;
+                            hy = hy - hn * eny;
+                        }
+                    }
+                    if constexpr (kTotal) {
+                        Batch fsx = -kt * hx + dragx, fsy = -kt * hy + dragy;
+                        const Batch fs = xsimd::sqrt(fsx * fsx + fsy * fsy);
+                        const Batch fcap = mu * xsimd::abs(fn);
+                        slides = touch && (fs > fcap);
+                        const auto rescale = slides && (hmag != zero);
+                        const Batch s = xsimd::select(slides, fcap / fs, one);
+                        hx = xsimd::select(rescale, s * (hx - dragx * invKt) + dragx * invKt, hx);
+                        hy = xsimd::select(rescale, s * (hy - dragy * invKt) + dragy * invKt, hy);
+                        ftx = xsimd::select(slides, xsimd::select(rescale, fsx * s, zero), fsx);
+                        fty = xsimd::select(slides, xsimd::select(rescale, fsy * s, zero), fsy);
+                    } else {
+                        const Batch fspring = kt * xsimd::sqrt(hx * hx + hy * hy);
+                        const Batch fcap = mu * kn * delta;
+                        slides = touch && (fspring > fcap);
+                        const Batch s = xsimd::select(slides, fcap / fspring, one);
+                        hx = hx * s;
+                        hy = hy * s;
+                        ftx = -kt * hx + dragx;
+                        fty = -kt * hy + dragy;
+                    }
+                    if constexpr (kProj) {
+                        simd::storePairs(out.history0, k, valid, xsimd::select(touch, hx, zero));
+                        simd::storePairs(out.history1, k, valid, xsimd::select(touch, hy, zero));
+                    } else {
+                        simd::storePairs(out.history0, k, valid,
+                                         xsimd::select(touch, -eny * hx + enx * hy, zero));
+                    }
+                }
+                simd::storePairs(out.tq, k, valid,
+                                 xsimd::select(touch, enx * fty - eny * ftx, zero));
+            }
+        }
+        const Batch fx = xsimd::select(touch, fn * enx + ftx, zero);
+        const Batch fy = xsimd::select(touch, fn * eny + fty, zero);
+        simd::storePairs(out.fx, k, valid, fx);
+        simd::storePairs(out.fy, k, valid, fy);
+        // Only valid lanes enter the sums: the tail repeats its last pair.
+        alignas(64) double laneValid[W];
+        for (std::size_t l = 0; l < W; ++l) laneValid[l] = l < valid ? 1.0 : 0.0;
+        const Batch vmask = Batch::load_aligned(laneValid);
+        sWxx = sWxx + vmask * (dx * fx);
+        sWyy = sWyy + vmask * (dy * fy);
+        sWxy = sWxy + vmask * (dx * fy);
+        sOverlap = sOverlap + vmask * xsimd::select(touch, delta, zero);
+        sContacts = sContacts + vmask * xsimd::select(touch, one, zero);
+        sSliding = sSliding + vmask * xsimd::select(slides, one, zero);
+    }
+    sums.wxx += xsimd::hadd(sWxx);
+    sums.wyy += xsimd::hadd(sWyy);
+    sums.wxy += xsimd::hadd(sWxy);
+    sums.overlap += xsimd::hadd(sOverlap);
+    sums.contacts += xsimd::hadd(sContacts);
+    sums.sliding += xsimd::hadd(sSliding);
+}
+
+}  // namespace grains

@@ -1,0 +1,9 @@
+# One GoogleTest executable: each tests/*Test.cpp holds the tests of one component.
+file(GLOB GRAINS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*Test.cpp)
+add_executable(grains_tests ${GRAINS_TEST_SOURCES})
+target_link_libraries(grains_tests PRIVATE grains_engine grains_warnings GTest::gtest_main)
+target_compile_definitions(grains_tests PRIVATE
+  GRAINS_SOURCE_DIR="${CMAKE_SOURCE_DIR}" GRAINS_BINARY="$<TARGET_FILE:grains>")
+add_dependencies(grains_tests grains)
+include(GoogleTest)
+gtest_discover_tests(grains_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

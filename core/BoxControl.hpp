@@ -1,4 +1,5 @@
 #pragma once
+#include <cmath>
 // How one axis of the box moves: held fixed, deformed at a prescribed engineering strain
 // rate, or driven by a Berendsen barostat towards a target stress (tension positive).
 
@@ -13,9 +14,13 @@ struct AxisControl {
     double rate = 0.0;
     double referenceLength = 0.0;
     double referenceTime = 0.0;
-    // Stress: each step L *= (1 - dt/period * (sigma - target)/modulus)^(1/3), LAMMPS's
-    // press/berendsen with p = -sigma (its 1/3 exponent kept in 2D, so periods carry over).
+    // Stress: each step L *= (1 - dt/period * (sigma - target(t))/modulus)^(1/3), LAMMPS's
+    // press/berendsen with p = -sigma (its 1/3 exponent kept in 2D, so periods carry over),
+    // target(t) = target + targetRate (t - t0) + amplitude sin(omega (t - t0)).
     double target = 0.0;
+    double targetRate = 0.0;
+    double amplitude = 0.0;
+    double omega = 0.0;
     double period = 1.0;
     double modulus = 1.0;
 
@@ -33,6 +38,10 @@ struct AxisControl {
         c.period = period;
         c.modulus = modulus;
         return c;
+    }
+    double targetAt(double t) const {
+        const double s = t - referenceTime;
+        return target + targetRate * s + (amplitude != 0.0 ? amplitude * std::sin(omega * s) : 0.0);
     }
 };
 

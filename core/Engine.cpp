@@ -45,10 +45,8 @@ void Engine::setEffects(EffectSet effects) {
 }
 
 void Engine::setAxisControl(int axis, AxisControl control) {
-    if (control.mode == AxisMode::StrainRate) {
-        control.referenceLength = axis == 0 ? box_.lx : box_.ly;
-        control.referenceTime = time_;
-    }
+    control.referenceLength = axis == 0 ? box_.lx : box_.ly;
+    control.referenceTime = time_;
     controls_[static_cast<std::size_t>(axis)] = control;
 }
 
@@ -189,12 +187,13 @@ void Engine::applyBoxControls() {
         } else if (c.mode == AxisMode::Stress) {
             double sigma = stress[axis];
             if (settings_.kineticInBarostat) sigma += kineticStress(axis, axis);
-            const double arg = 1.0 - settings_.contact.dt / c.period * (sigma - c.target) / c.modulus;
+            const double target = c.targetAt(time_);
+            const double arg = 1.0 - settings_.contact.dt / c.period * (sigma - target) / c.modulus;
             if (!(arg > 0.0))
                 throw RunError("barostat on axis " + std::string(axis == 0 ? "x" : "y") +
                                " asked for a non-positive dilation at step " + std::to_string(step_) +
                                ": stress " + std::to_string(sigma) + " far from target " +
-                               std::to_string(c.target) + " (raise period or modulus)");
+                               std::to_string(target) + " (raise period or modulus)");
             factors[axis] = std::cbrt(arg);
         }
     }

@@ -95,7 +95,7 @@ TEST(SceneParser, DefaultProtocolSequenceIsCompressThenBiaxialStrain) {
     EXPECT_EQ(c.protocols[1].kind, "biaxial_strain");
     EXPECT_DOUBLE_EQ(c.protocols[1].number("rate"), 1e-5);
     EXPECT_DOUBLE_EQ(c.protocols[1].number("strain"), 0.05);
-    EXPECT_DOUBLE_EQ(c.protocols[1].number("drop_threshold"), 1e-4);
+    EXPECT_DOUBLE_EQ(c.protocols[1].number("drop_threshold"), 0.005);
 }
 
 // SceneConfig.hpp repeats the defaults as member initialisers; they must agree with the table.
@@ -323,7 +323,7 @@ TEST(SceneParser, RefusesUnknownProtocolKey) {
     const std::string e = errorOf("[[protocol]]\nkind = \"compress\"\nlevels = [0.5]\n");
     EXPECT_TRUE(contains(e,
                          "unknown key [[protocol]] #1 (compress) levels; valid keys for "
-                         "compress: kind, p0, period"))
+                         "compress: kind, p0, settle_steps, period"))
         << e;
     EXPECT_TRUE(contains(e, "(levels belongs to oscillate)")) << e;
 }

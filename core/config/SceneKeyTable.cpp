@@ -188,6 +188,9 @@ const std::vector<ProtocolKind>& protocolKinds() {
          "tolerance and the kinetic energy is below ke_threshold.",
          {
              p0Key("compress"),
+             intKey("compress", "settle_steps", "steps", "1000", atLeast(0),
+                    "Steps at fixed box before the barostat starts, so the deep overlaps of "
+                    "the random placement relax first (as prepare.in does)."),
              floatKey("compress", "period", "1/omega_n", "50.0", above(0),
                       "Berendsen time constant during the compaction."),
              floatKey("compress", "tolerance", "", "0.01", above(0),
@@ -209,9 +212,11 @@ const std::vector<ProtocolKind>& protocolKinds() {
              floatKey("biaxial_strain", "strain", "", "0.05", above(0),
                       "Shear strain at which the test stops."),
              recordEveryKey("biaxial_strain", "100"),
-             floatKey("biaxial_strain", "drop_threshold", "", "1e-4", atLeast(0),
+             floatKey("biaxial_strain", "drop_threshold", "", "0.005", atLeast(0),
                       "A stress drop larger than this, relative to p0, is recorded as a "
                       "snapshot pair (0 disables snapshots)."),
+             intKey("biaxial_strain", "max_snapshots", "", "200", atLeast(0),
+                    "At most this many drop snapshot pairs are kept per sample (the largest)."),
          }},
         {"biaxial_stress",
          "Stress-controlled biaxial test: raise the axial stress at a constant rate while "

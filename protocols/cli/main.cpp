@@ -1,1 +1,129 @@
-int main() { return 0; }
+// The `grains` command-line front end.
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "core/EffectSelection.hpp"
+#include "core/Error.hpp"
+#include "core/config/SceneDoc.hpp"
+#include "core/config/SceneParser.hpp"
+#include "protocols/EnsembleRunner.hpp"
+#include "protocols/ResultFile.hpp"
+#include "protocols/cli/SeriesPrinter.hpp"
+
+namespace {
+
+std::atomic<bool> gCancel{false};
+
+void onSignal(int) { gCancel = true; }
+
+std::string joinArgs(int argc, char** argv) {
+    std::string s;
+    for (int i = 0; i < argc; ++i) s += (i ? " " : "") + std::string(argv[i]);
+    return s;
+}
+
+int runCommand(const std::string& scenePath, grains::RunOptions options) {
+    grains::SceneConfig scene = scenePath.empty() ? grains::defaultScene() : grains::parseSceneFile(scenePath);
+    if (options.out.empty()) options.out = "grains_run.h5";
+    const auto effects = grains::selectEffects(scene.contact, scene.drag, scene.effects);
+    std::fprintf(stderr, "grains %s\n  build: %s\n  scene: %s, %lld samples, effects %s, dt %.3g (stable below %.3g)\n  out: %s\n",
+                 grains::grainsVersion().c_str(), grains::buildDescription().c_str(),
+                 scenePath.empty() ? "(built-in default)" : scenePath.c_str(),
+                 static_cast<long long>(options.samples), grains::describe(effects).c_str(), scene.run.dt,
+                 2.0 / std::sqrt(2.0 * scene.contact.kn), options.out.c_str());
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGTERM, onSignal);
+    const auto summary = grains::runEnsemble(scene, options, &gCancel);
+    std::fprintf(stderr, "grains: %lld samples run, %lld resumed, %.1f s; wrote %s\n",
+                 static_cast<long long>(summary.samplesRun), static_cast<long long>(summary.samplesSkipped),
+                 summary.wallSeconds, options.out.c_str());
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"grains: two-dimensional discrete-element simulation of frictional disks.\n"
+                 "Runs the protocols of a scene (TOML) over ensembles of samples and writes one HDF5 file."};
+    app.require_subcommand(1);
+    app.footer("Examples:\n  grains run scenes/default.toml --samples 4 --out run.h5\n"
+               "  grains series run.h5 --sample 0 --csv\n  grains run --help    (the scene format)");
+
+    grains::RunOptions options;
+    std::string scenePath;
+    int64_t samples = 1;
+    std::string shard;
+    auto* run = app.add_subcommand("run", "Run a scene's protocols on an ensemble of samples");
+    run->add_option("scene", scenePath, "Scene file (TOML); the built-in default scene when omitted")
+        ->check(CLI::ExistingFile);
+    run->add_option("--out,-o", options.out, "Output HDF5 file (default grains_run.h5)");
+    run->add_option("--samples,-n", samples, "Independent samples per sweep point")->check(CLI::PositiveNumber);
+    run->add_option("--threads,-t", options.threads, "Cores to use (default: all)")->check(CLI::NonNegativeNumber);
+    run->add_option("--seed,-s", options.seed, "Scene seed (overrides [system] seed)");
+    run->add_flag("--resume", options.resume, "Finish an interrupted run into the same file");
+    run->add_flag("--force", options.force, "Replace an existing output file (only once the run succeeds)");
+    run->add_option("--shard", shard, "Run only shard i of K (i/K, i from 0); join the shards with grains merge");
+    run->add_flag("!--no-progress", options.progress, "No progress bar");
+    run->footer("\n" + grains::sceneHelpText());
+
+    std::string seriesFile;
+    int64_t sample = 0, point = -1;
+    bool csv = false;
+    auto* series = app.add_subcommand("series", "Print a sample's recorded series");
+    series->add_option("file", seriesFile, "Result file (HDF5)")->required();
+    series->add_option("--sample,-k", sample, "Sample index, from 0")->check(CLI::NonNegativeNumber);
+    series->add_option("--point,-p", point, "Sweep point, from 0 (sweeps only)");
+    series->add_flag("--csv", csv, "CSV with a header line (the only format for now)");
+
+    auto* sceneDoc = app.add_subcommand("scene-doc", "Print the scene format reference (markdown)");
+    auto* sceneShow = app.add_subcommand("scene", "Print a scene fully resolved, every default filled in");
+    std::string showPath;
+    sceneShow->add_option("scene", showPath, "Scene file (TOML)")->check(CLI::ExistingFile);
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        const int code = app.exit(e);
+        return code == 0 ? 0 : 2;
+    }
+    try {
+        if (run->parsed()) {
+            options.samples = samples;
+            options.command = joinArgs(argc, argv);
+            if (!shard.empty()) {
+                int i = -1, k = -1;
+                char extra = 0;
+                if (std::sscanf(shard.c_str(), "%d/%d%c", &i, &k, &extra) != 2)
+                    throw grains::InputError("--shard " + shard + ": expected i/K, e.g. 0/4");
+                options.shardIndex = i, options.shardCount = k;
+            }
+            return runCommand(scenePath, options);
+        }
+        if (series->parsed()) {
+            grains::printSeriesCsv(seriesFile, sample, point, std::cout);
+            return 0;
+        }
+        if (sceneDoc->parsed()) {
+            std::cout << grains::sceneMarkdown();
+            return 0;
+        }
+        if (sceneShow->parsed()) {
+            std::cout << grains::renderResolvedScene(showPath.empty() ? grains::defaultScene()
+                                                                      : grains::parseSceneFile(showPath));
+            return 0;
+        }
+    } catch (const grains::InputError& e) {
+        std::fprintf(stderr, "\ngrains: error: %s\n", e.what());
+        return 2;
+    } catch (const grains::RunError& e) {
+        std::fprintf(stderr, "\ngrains: run stopped: %s\n", e.what());
+        return gCancel ? 130 : 3;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "\ngrains: internal error: %s\n", e.what());
+        return 4;
+    }
+    return 0;
+}

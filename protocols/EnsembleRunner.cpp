@@ -1,0 +1,175 @@
+#include "protocols/EnsembleRunner.hpp"
+
+#include <omp.h>
+
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <vector>
+
+#include "core/Error.hpp"
+#include "core/EffectSelection.hpp"
+#include "core/Rng.hpp"
+#include "core/config/SceneParser.hpp"
+#include "protocols/Progress.hpp"
+#include "protocols/ResultFile.hpp"
+#include "protocols/SampleRunner.hpp"
+
+namespace grains {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct WorkItem {
+    SamplePlace place;
+    SceneConfig scene;
+    std::uint64_t seed;
+    std::string part;
+};
+
+std::string utcNow() {
+    const std::time_t t = std::time(nullptr);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+    return buf;
+}
+
+std::string readFile(const fs::path& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+// The manifest pins what the parts belong to, so --resume cannot mix two runs.
+std::string manifestText(const std::string& sceneText, const RunOptions& o) {
+    return "samples = " + std::to_string(o.samples) + "\nshard = \"" + std::to_string(o.shardIndex) + "/" +
+           std::to_string(o.shardCount) + "\"\n---\n" + sceneText;
+}
+
+}  // namespace
+
+RunSummary runEnsemble(const SceneConfig& sceneIn, const RunOptions& o, const std::atomic<bool>* cancel) {
+    const auto start = std::chrono::steady_clock::now();
+    SceneConfig scene = sceneIn;
+    if (o.seed) scene.system.seed = *o.seed;
+    if (o.samples < 1) throw InputError("--samples must be at least 1");
+    if (o.shardCount < 1 || o.shardIndex < 0 || o.shardIndex >= o.shardCount)
+        throw InputError("--shard i/K needs 0 <= i < K");
+    const std::string sceneText = renderResolvedScene(scene);
+    const fs::path out(o.out), parts(o.out + ".parts");
+    const std::string manifest = manifestText(sceneText, o);
+
+    if (o.resume) {
+        if (!fs::exists(parts / "manifest.txt")) {
+            if (fs::exists(out)) throw InputError(o.out + ": already complete, nothing to resume");
+            throw InputError(o.out + ": no interrupted run to resume (" + parts.string() + " not found)");
+        }
+        const std::string old = readFile(parts / "manifest.txt");
+        const std::string oldBody = old.substr(old.find('\n') + 1);
+        if (oldBody != manifest)
+            throw InputError(o.out + ": --resume with a different scene, sample count or shard than the "
+                             "interrupted run (" + (parts / "manifest.txt").string() + ")");
+    } else {
+        if (fs::exists(out) && !o.force)
+            throw InputError(o.out + ": exists; use --force to replace it or --resume to finish it");
+        if (fs::exists(parts) && !o.force)
+            throw InputError(parts.string() + ": an interrupted run is here; use --resume to finish it or "
+                             "--force to start over");
+        fs::remove_all(parts);
+        fs::create_directories(parts);
+        std::ofstream(parts / "manifest.txt") << "created = \"" << utcNow() << "\"\n" << manifest;
+    }
+    const std::string manifestNow = readFile(parts / "manifest.txt");
+    const std::string created = manifestNow.substr(11, manifestNow.find('"', 11) - 11);
+
+    // The work list: sweep points (cross product of mu and p0) times samples.
+    std::vector<std::optional<double>> mus{std::nullopt}, p0s{std::nullopt};
+    if (!scene.sweep.mu.empty()) mus.assign(scene.sweep.mu.begin(), scene.sweep.mu.end());
+    if (!scene.sweep.p0.empty()) p0s.assign(scene.sweep.p0.begin(), scene.sweep.p0.end());
+    const bool sweep = !scene.sweep.mu.empty() || !scene.sweep.p0.empty();
+    std::vector<WorkItem> all;
+    std::int64_t point = 0;
+    for (const auto& mu : mus)
+        for (const auto& p0 : p0s) {
+            SceneConfig at = sceneAtPoint(scene, mu, p0);
+            double p0Value = p0.value_or(0.0);
+            if (!p0)
+                for (const auto& p : at.protocols)
+                    if (p.numbers.count("p0")) p0Value = p.numbers.at("p0");
+            for (std::int64_t k = 0; k < o.samples; ++k) {
+                SamplePlace place{sweep ? point : -1, k, at.contact.mu, p0Value};
+                all.push_back({place, at, deriveSeed(scene.system.seed, static_cast<std::uint64_t>(k)),
+                               (parts / partFileName(place)).string()});
+            }
+            ++point;
+        }
+    std::vector<const WorkItem*> mine, pending;
+    for (std::size_t w = 0; w < all.size(); ++w)
+        if (static_cast<int>(w % static_cast<std::size_t>(o.shardCount)) == o.shardIndex) mine.push_back(&all[w]);
+    for (const WorkItem* w : mine)
+        if (!samplePartComplete(w->part)) pending.push_back(w);
+
+    RunSummary summary;
+    summary.samplesSkipped = static_cast<std::int64_t>(mine.size() - pending.size());
+    const int cores = o.threads > 0 ? o.threads : omp_get_num_procs();
+    const bool samplesInParallel = static_cast<int>(pending.size()) >= cores && cores > 1;
+    const int workers = samplesInParallel ? cores : 1;
+    const int threadsPerSample = samplesInParallel ? 1 : cores;
+    Progress progress(static_cast<std::int64_t>(mine.size()), summary.samplesSkipped, o.progress);
+    if (summary.samplesSkipped > 0)
+        progress.note("grains: resuming: " + std::to_string(summary.samplesSkipped) + " of " +
+                      std::to_string(mine.size()) + " samples already finished");
+
+    std::mutex errorMutex;
+    std::string firstError;
+    bool inputError = false;
+    std::atomic<bool> stop{false};
+#pragma omp parallel for schedule(dynamic, 1) num_threads(workers)
+    for (std::size_t w = 0; w < pending.size(); ++w) {
+        if (stop.load() || (cancel && cancel->load())) continue;
+        const WorkItem& item = *pending[w];
+        try {
+            const SampleRecord record = runSample(item.scene, item.place.index, item.seed, threadsPerSample, cancel);
+            writeSamplePart(item.part, record, item.place);
+            progress.sampleFinished(item.place.index, record.wallSeconds);
+        } catch (const std::exception& e) {
+            std::lock_guard lock(errorMutex);
+            if (firstError.empty()) {
+                firstError = "sample " + std::to_string(item.place.index) + ": " + e.what();
+                inputError = dynamic_cast<const InputError*>(&e) != nullptr;
+            }
+            stop = true;
+        }
+    }
+    progress.finish();
+    if (cancel && cancel->load())
+        throw RunError("interrupted; finished samples are kept in " + parts.string() +
+                       "; rerun with --resume to finish");
+    if (!firstError.empty()) {
+        if (inputError) throw InputError(firstError);
+        throw RunError(firstError + " (finished samples are kept in " + parts.string() + "; --resume continues)");
+    }
+    summary.samplesRun = static_cast<std::int64_t>(pending.size());
+
+    RunProvenance prov;
+    prov.sceneText = sceneText;
+    prov.sceneSource = scene.sourcePath;
+    prov.command = o.command;
+    prov.created = created;
+    prov.samples = o.samples;
+    prov.seed = scene.system.seed;
+    prov.effects = describe(selectEffects(scene.contact, scene.drag, scene.effects));
+    std::vector<std::pair<SamplePlace, std::string>> finished;
+    for (const WorkItem* w : mine) finished.emplace_back(w->place, w->part);
+    assembleResultFile(o.out, prov, finished);
+    fs::remove_all(parts);
+    summary.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return summary;
+}
+
+}  // namespace grains

@@ -1,0 +1,146 @@
+#include "protocols/ResultFile.hpp"
+
+#include <cstdio>
+#include <filesystem>
+
+#include "core/io/AtomicFile.hpp"
+#include "core/io/Hdf5File.hpp"
+#include "kernels/PairForceSimd.hpp"
+
+namespace grains {
+
+std::string grainsVersion() { return std::string(GRAINS_VERSION) + " (" + GRAINS_GIT_COMMIT + ")"; }
+
+std::string buildDescription() {
+    return std::string(GRAINS_COMPILER) + ", flags " + GRAINS_CXX_FLAGS + ", SIMD " + simdArchName() +
+           " x" + std::to_string(simdWidth());
+}
+
+std::string partFileName(const SamplePlace& place) {
+    char name[64];
+    std::snprintf(name, sizeof name, "sample_p%03lld_%06lld.h5", static_cast<long long>(place.point),
+                  static_cast<long long>(place.index));
+    return name;
+}
+
+std::string samplePath(const SamplePlace& place) {
+    const std::string k = std::to_string(place.index);
+    return place.point < 0 ? "/samples/" + k : "/points/" + std::to_string(place.point) + "/samples/" + k;
+}
+
+namespace {
+
+void writeRecord(Hdf5File& f, const std::string& g, const SampleRecord& r) {
+    f.createGroups(g + "/series");
+    for (const auto& [name, values] : r.series.columns()) f.writeDoubleArray(g + "/series/" + name, values);
+    f.writeInt64Attribute(g, "index", r.index);
+    f.writeInt64Attribute(g, "seed", static_cast<std::int64_t>(r.seed));
+    f.writeStringAttribute(g, "effects", r.effects);
+    f.writeInt64Attribute(g, "steps", r.steps);
+    f.writeDoubleAttribute(g, "wall_seconds", r.wallSeconds);
+    for (std::size_t i = 0; i < r.protocols.size(); ++i) {
+        const ProtocolResult& p = r.protocols[i];
+        const std::string pg = g + "/protocols/" + std::to_string(i) + "_" + p.kind;
+        f.createGroups(pg);
+        f.writeStringAttribute(pg, "kind", p.kind);
+        for (const auto& [name, value] : p.values) f.writeDoubleAttribute(pg, name, value);
+        for (const auto& [name, values] : p.arrays) f.writeDoubleArray(pg + "/" + name, values);
+    }
+    f.createGroups(g + "/drops");
+    for (std::size_t j = 0; j < r.drops.size(); ++j) {
+        const DropSnapshot& d = r.drops[j];
+        const std::string dg = g + "/drops/" + std::to_string(j);
+        f.createGroups(dg);
+        f.writeDoubleArray(dg + "/x_start", d.xStart);
+        f.writeDoubleArray(dg + "/y_start", d.yStart);
+        f.writeDoubleArray(dg + "/x_end", d.xEnd);
+        f.writeDoubleArray(dg + "/y_end", d.yEnd);
+        for (const auto& [name, value] : std::initializer_list<std::pair<const char*, double>>{
+                 {"sigma_start", d.sigmaStart}, {"sigma_end", d.sigmaEnd}, {"eps_start", d.epsStart},
+                 {"eps_end", d.epsEnd}, {"lx_start", d.lxStart}, {"ly_start", d.lyStart},
+                 {"lx_end", d.lxEnd}, {"ly_end", d.lyEnd}})
+            f.writeDoubleAttribute(dg, name, value);
+        f.writeInt64Attribute(dg, "step_start", d.stepStart);
+        f.writeInt64Attribute(dg, "step_end", d.stepEnd);
+    }
+    const FinalState& s = r.final;
+    const std::string fg = g + "/final";
+    f.createGroups(fg);
+    f.writeDoubleAttribute(fg, "lx", s.lx);
+    f.writeDoubleAttribute(fg, "ly", s.ly);
+    f.writeDoubleArray(fg + "/x", s.x);
+    f.writeDoubleArray(fg + "/y", s.y);
+    f.writeDoubleArray(fg + "/vx", s.vx);
+    f.writeDoubleArray(fg + "/vy", s.vy);
+    f.writeDoubleArray(fg + "/omega", s.omega);
+    f.writeDoubleArray(fg + "/radius", s.radius);
+    f.writeInt64Array(fg + "/type", s.type);
+}
+
+}  // namespace
+
+void writeSamplePart(const std::string& partPath, const SampleRecord& record, const SamplePlace& place) {
+    const std::string tmp = temporaryPathFor(partPath);
+    try {
+        Hdf5File f(tmp, Hdf5File::Mode::CreateTruncate);
+        writeRecord(f, "/sample", record);
+        f.writeDoubleAttribute("/sample", "mu", place.mu);
+        f.writeDoubleAttribute("/sample", "p0", place.p0);
+        f.writeInt64Attribute("/sample", "point", place.point);
+        f.writeInt64Attribute("/sample", "complete", 1);
+        f.close();
+        commitTemporary(tmp, partPath);
+    } catch (...) {
+        discardTemporary(tmp);
+        throw;
+    }
+}
+
+bool samplePartComplete(const std::string& partPath) {
+    if (!std::filesystem::exists(partPath)) return false;
+    try {
+        Hdf5File f(partPath, Hdf5File::Mode::ReadOnly);
+        return f.hasAttribute("/sample", "complete") && f.readInt64Attribute("/sample", "complete") == 1;
+    } catch (const std::exception&) {
+        return false;
+    }
+}
+
+void assembleResultFile(const std::string& finalPath, const RunProvenance& prov,
+                        const std::vector<std::pair<SamplePlace, std::string>>& parts) {
+    const std::string tmp = temporaryPathFor(finalPath);
+    try {
+        Hdf5File out(tmp, Hdf5File::Mode::CreateTruncate);
+        out.writeStringAttribute("/", "grains_version", grainsVersion());
+        out.writeStringAttribute("/", "build", buildDescription());
+        out.writeStringAttribute("/", "scene", prov.sceneText);
+        out.writeStringAttribute("/", "scene_source", prov.sceneSource);
+        out.writeStringAttribute("/", "command", prov.command);
+        out.writeStringAttribute("/", "created", prov.created);
+        out.writeStringAttribute("/", "effects", prov.effects);
+        out.writeInt64Attribute("/", "samples", prov.samples);
+        out.writeInt64Attribute("/", "seed", static_cast<std::int64_t>(prov.seed));
+        out.writeStringAttribute("/", "layout", "grains-run-1 (docs/hdf5-layout.md)");
+        for (const auto& [place, part] : parts) {
+            Hdf5File in(part, Hdf5File::Mode::ReadOnly);
+            const std::string dest = samplePath(place);
+            const auto slash = dest.rfind('/');
+            out.createGroups(dest.substr(0, slash));
+            if (place.point >= 0) {
+                const std::string pg = dest.substr(0, dest.rfind("/samples"));
+                if (!out.hasAttribute(pg, "mu")) {
+                    out.writeDoubleAttribute(pg, "mu", place.mu);
+                    out.writeDoubleAttribute(pg, "p0", place.p0);
+                }
+            }
+            out.copyFrom(in, "/sample", dest);
+        }
+        out.close();
+        commitTemporary(tmp, finalPath);
+    } catch (...) {
+        discardTemporary(tmp);
+        throw;
+    }
+}
+
+}  // namespace grains

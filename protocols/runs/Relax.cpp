@@ -1,0 +1,25 @@
+// relax: the box held fixed, the packing left to evolve under the scene's forces.
+#include "protocols/ProtocolContext.hpp"
+
+namespace grains {
+
+ProtocolResult runRelax(ProtocolContext& ctx, const ProtocolConfig& p) {
+    const auto steps = static_cast<std::int64_t>(p.number("steps"));
+    const auto every = static_cast<std::int64_t>(p.number("record_every"));
+    Engine& engine = ctx.engine;
+    engine.setAxisControl(0, AxisControl::fixed());
+    engine.setAxisControl(1, AxisControl::fixed());
+    const Box reference = engine.box();
+    recordRow(ctx, reference);
+    for (std::int64_t done = 0; done < steps;) {
+        const std::int64_t chunk = std::min(every, steps - done);
+        engine.step(chunk);
+        done += chunk;
+        recordRow(ctx, reference);
+        checkCancelled(ctx);
+    }
+    ProtocolResult r{"relax", {{"steps", static_cast<double>(steps)}}, {}};
+    return r;
+}
+
+}  // namespace grains

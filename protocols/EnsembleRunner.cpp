@@ -164,6 +164,7 @@ RunSummary runEnsemble(const SceneConfig& sceneIn, const RunOptions& o, const st
     prov.samples = o.samples;
     prov.seed = scene.system.seed;
     prov.effects = describe(selectEffects(scene.contact, scene.drag, scene.effects));
+    prov.shard = std::to_string(o.shardIndex) + "/" + std::to_string(o.shardCount);
     std::vector<std::pair<SamplePlace, std::string>> finished;
     for (const WorkItem* w : mine) finished.emplace_back(w->place, w->part);
     assembleResultFile(o.out, prov, finished);

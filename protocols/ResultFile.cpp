@@ -2,7 +2,9 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <map>
 
+#include "core/Error.hpp"
 #include "core/io/AtomicFile.hpp"
 #include "core/io/Hdf5File.hpp"
 #include "kernels/PairForceSimd.hpp"
@@ -29,6 +31,8 @@ std::string samplePath(const SamplePlace& place) {
 }
 
 namespace {
+
+constexpr const char* kLayout = "grains-run-1 (docs/hdf5-layout.md)";
 
 void writeRecord(Hdf5File& f, const std::string& g, const SampleRecord& r) {
     f.createGroups(g + "/series");
@@ -120,7 +124,8 @@ void assembleResultFile(const std::string& finalPath, const RunProvenance& prov,
         out.writeStringAttribute("/", "effects", prov.effects);
         out.writeInt64Attribute("/", "samples", prov.samples);
         out.writeInt64Attribute("/", "seed", static_cast<std::int64_t>(prov.seed));
-        out.writeStringAttribute("/", "layout", "grains-run-1 (docs/hdf5-layout.md)");
+        out.writeStringAttribute("/", "layout", kLayout);
+        out.writeStringAttribute("/", "shard", prov.shard);
         for (const auto& [place, part] : parts) {
             Hdf5File in(part, Hdf5File::Mode::ReadOnly);
             const std::string dest = samplePath(place);
@@ -134,6 +139,63 @@ void assembleResultFile(const std::string& finalPath, const RunProvenance& prov,
                 }
             }
             out.copyFrom(in, "/sample", dest);
+        }
+        out.close();
+        commitTemporary(tmp, finalPath);
+    } catch (...) {
+        discardTemporary(tmp);
+        throw;
+    }
+}
+
+void mergeResultFiles(const std::string& finalPath, const std::vector<std::string>& inputs,
+                      const std::string& command) {
+    if (inputs.empty()) throw InputError("grains merge: no input files");
+    if (std::filesystem::exists(finalPath)) throw InputError(finalPath + ": exists; merge writes a new file");
+    std::vector<Hdf5File> files;
+    for (const auto& in : inputs) {
+        if (!std::filesystem::exists(in)) throw InputError(in + ": no such file");
+        files.emplace_back(in, Hdf5File::Mode::ReadOnly);
+        if (!files.back().hasAttribute("/", "layout"))
+            throw InputError(in + ": not a grains result file (no layout attribute on /)");
+        if (files.back().readStringAttribute("/", "scene") != files.front().readStringAttribute("/", "scene"))
+            throw InputError(in + ": ran a different scene than " + inputs.front() + "; only shards of one run merge");
+    }
+    const std::string tmp = temporaryPathFor(finalPath);
+    try {
+        Hdf5File out(tmp, Hdf5File::Mode::CreateTruncate);
+        const Hdf5File& first = files.front();
+        for (const char* name : {"grains_version", "build", "scene", "scene_source", "created", "effects"})
+            out.writeStringAttribute("/", name, first.readStringAttribute("/", name));
+        out.writeStringAttribute("/", "command", command);
+        out.writeStringAttribute("/", "layout", kLayout);
+        out.writeStringAttribute("/", "shard", "merged");
+        out.writeInt64Attribute("/", "samples", first.readInt64Attribute("/", "samples"));
+        out.writeInt64Attribute("/", "seed", first.readInt64Attribute("/", "seed"));
+        // Samples in index order, whatever the order of the inputs.
+        std::map<std::pair<std::string, std::int64_t>, std::pair<std::size_t, std::string>> samples;
+        for (std::size_t i = 0; i < files.size(); ++i) {
+            std::vector<std::string> groups;
+            if (files[i].exists("/samples")) groups.push_back("/samples");
+            if (files[i].exists("/points"))
+                for (const auto& pt : files[i].children("/points")) groups.push_back("/points/" + pt + "/samples");
+            for (const auto& g : groups)
+                for (const auto& k : files[i].children(g)) {
+                    const auto key = std::make_pair(g, std::stoll(k));
+                    if (samples.count(key)) throw InputError(inputs[i] + ": sample " + g + "/" + k + " is also in " + inputs[samples[key].first]);
+                    samples[key] = {i, g + "/" + k};
+                }
+        }
+        for (const auto& [key, where] : samples) {
+            const std::string& g = key.first;
+            out.createGroups(g);
+            if (g.rfind("/points/", 0) == 0) {
+                const std::string pg = g.substr(0, g.rfind("/samples"));
+                if (!out.hasAttribute(pg, "mu"))
+                    for (const char* name : {"mu", "p0"})
+                        out.writeDoubleAttribute(pg, name, files[where.first].readDoubleAttribute(pg, name));
+            }
+            out.copyFrom(files[where.first], where.second, where.second);
         }
         out.close();
         commitTemporary(tmp, finalPath);

@@ -22,6 +22,7 @@ struct RunProvenance {
     std::int64_t samples = 0;
     std::uint64_t seed = 0;
     std::string effects;
+    std::string shard = "0/1";  // i/K of a --shard run; merged files say "merged"
 };
 
 struct SamplePlace {
@@ -38,6 +39,10 @@ bool samplePartComplete(const std::string& partPath);
 
 void assembleResultFile(const std::string& finalPath, const RunProvenance& provenance,
                         const std::vector<std::pair<SamplePlace, std::string>>& parts);
+
+// Joins the files of a sharded run (same scene, disjoint samples) into one result file.
+void mergeResultFiles(const std::string& finalPath, const std::vector<std::string>& inputs,
+                      const std::string& command);
 
 // The build's provenance strings.
 std::string grainsVersion();

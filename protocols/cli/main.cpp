@@ -78,6 +78,12 @@ int main(int argc, char** argv) {
     series->add_option("--point,-p", point, "Sweep point, from 0 (sweeps only)");
     series->add_flag("--csv", csv, "CSV with a header line (the only format for now)");
 
+    std::string mergeOut;
+    std::vector<std::string> mergeInputs;
+    auto* merge = app.add_subcommand("merge", "Join the result files of a --shard run into one file");
+    merge->add_option("out", mergeOut, "The merged result file (must not exist)")->required();
+    merge->add_option("inputs", mergeInputs, "The shards' result files")->required()->check(CLI::ExistingFile);
+
     auto* sceneDoc = app.add_subcommand("scene-doc", "Print the scene format reference (markdown)");
     auto* sceneShow = app.add_subcommand("scene", "Print a scene fully resolved, every default filled in");
     std::string showPath;
@@ -104,6 +110,11 @@ int main(int argc, char** argv) {
         }
         if (series->parsed()) {
             grains::printSeriesCsv(seriesFile, sample, point, std::cout);
+            return 0;
+        }
+        if (merge->parsed()) {
+            grains::mergeResultFiles(mergeOut, mergeInputs, joinArgs(argc, argv));
+            std::fprintf(stderr, "grains: merged %zu files into %s\n", mergeInputs.size(), mergeOut.c_str());
             return 0;
         }
         if (sceneDoc->parsed()) {

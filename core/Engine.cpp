@@ -197,8 +197,14 @@ void Engine::applyBoxControls() {
             factors[axis] = std::cbrt(arg);
         }
     }
-    for (int axis = 0; axis < 2; ++axis)
-        if (factors[axis] != 1.0) scaleAxis(axis, factors[axis]);
+    for (int axis = 0; axis < 2; ++axis) {
+        if (factors[axis] == 1.0) continue;
+        scaleAxis(axis, factors[axis]);
+        // A prescribed length is set exactly, so it never drifts by round-off.
+        const AxisControl& c = controls_[static_cast<std::size_t>(axis)];
+        if (c.mode == AxisMode::StrainRate)
+            (axis == 0 ? box_.lx : box_.ly) = c.referenceLength * (1.0 + c.rate * (time_ - c.referenceTime));
+    }
 }
 
 Observables Engine::observe() const {

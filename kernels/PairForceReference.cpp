@@ -82,8 +82,10 @@ void pairForcesReference(EffectSet e, const ContactParams& cp, const PairInputs&
                         slides = true;
                         if (hmag != 0.0) {
                             const double s = fcap / fs;
-                            hx = s * (hx - dragx / cp.kt) + dragx / cp.kt;
-                            hy = s * (hy - dragy / cp.kt) + dragy / cp.kt;
+                            // k_t = 0 leaves no spring to hold the drag's share.
+                            const double invKt = cp.kt > 0.0 ? 1.0 / cp.kt : 0.0;
+                            hx = s * (hx - dragx * invKt) + dragx * invKt;
+                            hy = s * (hy - dragy * invKt) + dragy * invKt;
                             fsx *= s;
                             fsy *= s;
                         } else {

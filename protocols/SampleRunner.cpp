@@ -1,5 +1,6 @@
 #include "protocols/SampleRunner.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <optional>
 
@@ -18,7 +19,11 @@ SampleRecord runSample(const SceneConfig& scene, std::int64_t index, std::uint64
     record.seed = seed;
     InitialState init = makeInitialState(scene, seed);
     EngineSettings settings = engineSettingsFor(scene);
-    settings.threads = threads;
+    // Threads inside a sample pay a barrier per kernel per step: below a few thousand
+    // particles per thread that costs more than it saves.
+    constexpr std::size_t kParticlesPerThread = 3000;
+    const auto useful = static_cast<int>(std::max<std::size_t>(1, init.particles.size() / kParticlesPerThread));
+    settings.threads = std::min(threads, useful);
     Engine engine(std::move(init.particles), init.box, settings);
     record.effects = describe(engine.effects());
     std::optional<Engine> prepared;

@@ -6,4 +6,7 @@ target_compile_definitions(grains_tests PRIVATE
   GRAINS_SOURCE_DIR="${CMAKE_SOURCE_DIR}" GRAINS_BINARY="$<TARGET_FILE:grains>")
 add_dependencies(grains_tests grains)
 include(GoogleTest)
-gtest_discover_tests(grains_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# Passive waiting: on a loaded 2-core machine libgomp's spinning threads steal the cores
+# their partners need, and a two-thread test takes seconds instead of milliseconds.
+gtest_discover_tests(grains_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 900 ENVIRONMENT OMP_WAIT_POLICY=passive)

@@ -560,6 +560,26 @@ void Hdf5File::writeStringAttribute(const std::string& objectPath, const std::st
                    &text);
 }
 
+namespace {
+herr_t collectAttributeName(hid_t, const char* name, const H5A_info_t*, void* out) {
+    static_cast<std::vector<std::string>*>(out)->emplace_back(name);
+    return 0;
+}
+}  // namespace
+
+std::vector<std::string> Hdf5File::attributeNames(const std::string& objectPath) const {
+    Guard guard;
+    requireOpen();
+    const std::string path = normalised(objectPath);
+    if (objectType(id_, path) == H5I_BADID) throw InputError(path_ + ": no object " + path);
+    std::vector<std::string> names;
+    hsize_t index = 0;
+    if (H5Aiterate_by_name(id_, path.c_str(), H5_INDEX_NAME, H5_ITER_INC, &index, collectAttributeName,
+                           &names, H5P_DEFAULT) < 0)
+        throw InputError(path_ + ": cannot list the attributes of " + path + hdf5Reason());
+    return names;
+}
+
 void Hdf5File::copyFrom(const Hdf5File& source, const std::string& sourcePath,
                         const std::string& destPath) {
     Guard guard;

@@ -79,6 +79,9 @@ public:
     double readDoubleAttribute(const std::string& objectPath, const std::string& name) const;
     std::int64_t readInt64Attribute(const std::string& objectPath, const std::string& name) const;
 
+    // Names of the attributes on an object, in name order.
+    std::vector<std::string> attributeNames(const std::string& objectPath) const;
+
     // Copies the object (group with everything below it, or dataset) at sourcePath of
     // `source` to destPath here; the parent group of destPath must exist.
     void copyFrom(const Hdf5File& source, const std::string& sourcePath, const std::string& destPath);

@@ -10,7 +10,7 @@
 namespace grains {
 
 class CellGrid {
-public:
+  public:
     // Returns false (and bins nothing) when fewer than 3 cells fit along an axis: the
     // 3x3 stencil would then visit a cell twice, and the caller falls back to all pairs.
     bool bin(const double* x, const double* y, std::size_t n, const Box& box, double minCellSize);
@@ -22,7 +22,7 @@ public:
     std::int32_t start(int c) const { return cellStart_[static_cast<std::size_t>(c)]; }
     const std::vector<std::int32_t>& members() const { return members_; }
 
-private:
+  private:
     int nx_ = 0, ny_ = 0;
     std::vector<std::int32_t> cellOfParticle_, cellStart_, members_;
 };

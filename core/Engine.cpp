@@ -12,7 +12,9 @@ namespace grains {
 namespace {
 constexpr std::size_t kParticleBlock = 4096;  // fixed blocks: thread-count-independent sums
 
-std::size_t blocksOf(std::size_t n, std::size_t block) { return (n + block - 1) / block; }
+std::size_t blocksOf(std::size_t n, std::size_t block) {
+    return (n + block - 1) / block;
+}
 
 int historyComponentsFor(EffectSet e) {
     if (!e.has(kFriction)) return 0;
@@ -50,7 +52,9 @@ void Engine::setAxisControl(int axis, AxisControl control) {
     controls_[static_cast<std::size_t>(axis)] = control;
 }
 
-void Engine::refreshForces() { computeForces(false, false); }
+void Engine::refreshForces() {
+    computeForces(false, false);
+}
 
 double Engine::stableTimeStep() const {
     // The stiffest oscillator is a pair of the lightest particles: omega^2 = 2 k_n / m_min.
@@ -75,7 +79,8 @@ void Engine::rebuildList() {
         if (p_.x[i] >= box_.lx) p_.x[i] = 0.0, ++p_.imageX[i];
         if (p_.y[i] >= box_.ly) p_.y[i] = 0.0, ++p_.imageY[i];
     }
-    const bool sortDue = settings_.sortEvery > 0 && (list_.builds() == 0 || step_ - lastSortStep_ >= settings_.sortEvery);
+    const bool sortDue = settings_.sortEvery > 0 &&
+                         (list_.builds() == 0 || step_ - lastSortStep_ >= settings_.sortEvery);
     if (sortDue && sortGrid_.bin(p_.x.data(), p_.y.data(), n, box_, 2.0 * rmax_ + settings_.skin)) {
         const auto& order = sortGrid_.members();
         p_.permute(order);
@@ -94,9 +99,9 @@ void Engine::rebuildList() {
 
 void Engine::computeForces(bool updateHistory, bool kick) {
     const std::size_t pairs = list_.pairCount();
-    const PairInputs in{list_.pairI.data(), list_.pairJ.data(), pairs, p_.x.data(), p_.y.data(),
-                        p_.vx.data(), p_.vy.data(), p_.omega.data(), p_.radius.data(),
-                        p_.mass.data(), box_.lx, box_.ly};
+    const PairInputs in{list_.pairI.data(), list_.pairJ.data(), pairs,        p_.x.data(),
+                        p_.y.data(),        p_.vx.data(),       p_.vy.data(), p_.omega.data(),
+                        p_.radius.data(),   p_.mass.data(),     box_.lx,      box_.ly};
     const PairOutputs out{pairFx_.data(), pairFy_.data(), pairTq_.data(), list_.history0.data(),
                           list_.history1.data()};
     const std::size_t nb = blocksOf(pairs, kPairBlock);
@@ -116,11 +121,26 @@ void Engine::computeForces(bool updateHistory, bool kick) {
     for (const auto& s : blockSums_) sums_ += s;
 
     const std::size_t n = p_.size();
-    const ForceSumArgs fa{list_.rowStart.data(), list_.colStart.data(), list_.colPair.data(),
-                          pairFx_.data(), pairFy_.data(), pairTq_.data(), p_.radius.data(),
-                          p_.mass.data(), p_.invMass.data(), p_.invInertia.data(), p_.vx.data(),
-                          p_.vy.data(), p_.omega.data(), p_.fx.data(), p_.fy.data(),
-                          p_.torque.data(), n, cp.dt, settings_.dragRate, kick};
+    const ForceSumArgs fa{list_.rowStart.data(),
+                          list_.colStart.data(),
+                          list_.colPair.data(),
+                          pairFx_.data(),
+                          pairFy_.data(),
+                          pairTq_.data(),
+                          p_.radius.data(),
+                          p_.mass.data(),
+                          p_.invMass.data(),
+                          p_.invInertia.data(),
+                          p_.vx.data(),
+                          p_.vy.data(),
+                          p_.omega.data(),
+                          p_.fx.data(),
+                          p_.fy.data(),
+                          p_.torque.data(),
+                          n,
+                          cp.dt,
+                          settings_.dragRate,
+                          kick};
     const auto sumFn = kernels_.sumForcesAndKick;
     const std::size_t np = blocksOf(n, kParticleBlock);
 #pragma omp parallel for schedule(static) num_threads(settings_.threads)
@@ -133,15 +153,26 @@ void Engine::step(std::int64_t count) {
     const std::size_t np = blocksOf(n, kParticleBlock);
     const double listRange = 2.0 * rmax_ + settings_.skin;
     for (std::int64_t s = 0; s < count; ++s) {
-        const KickDriftArgs ka{p_.x.data(), p_.y.data(), p_.vx.data(), p_.vy.data(),
-                               p_.omega.data(), p_.fx.data(), p_.fy.data(), p_.torque.data(),
-                               p_.invMass.data(), p_.invInertia.data(), p_.xBuild.data(),
-                               p_.yBuild.data(), n, settings_.contact.dt};
+        const KickDriftArgs ka{p_.x.data(),
+                               p_.y.data(),
+                               p_.vx.data(),
+                               p_.vy.data(),
+                               p_.omega.data(),
+                               p_.fx.data(),
+                               p_.fy.data(),
+                               p_.torque.data(),
+                               p_.invMass.data(),
+                               p_.invInertia.data(),
+                               p_.xBuild.data(),
+                               p_.yBuild.data(),
+                               n,
+                               settings_.contact.dt};
         const auto kd = kernels_.kickDrift;
         double maxDisp2 = 0.0;
 #pragma omp parallel for schedule(static) num_threads(settings_.threads) reduction(max : maxDisp2)
         for (std::size_t b = 0; b < np; ++b)
-            maxDisp2 = std::max(maxDisp2, kd(ka, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock)));
+            maxDisp2 = std::max(maxDisp2,
+                                kd(ka, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock)));
         // Positions and build positions move together under the box map, so the
         // displacement is the non-affine part; the affine change of a listed separation
         // is bounded by the box strain since the build times the list range.
@@ -191,9 +222,10 @@ void Engine::applyBoxControls() {
             const double arg = 1.0 - settings_.contact.dt / c.period * (sigma - target) / c.modulus;
             if (!(arg > 0.0))
                 throw RunError("barostat on axis " + std::string(axis == 0 ? "x" : "y") +
-                               " asked for a non-positive dilation at step " + std::to_string(step_) +
-                               ": stress " + std::to_string(sigma) + " far from target " +
-                               std::to_string(target) + " (raise period or modulus)");
+                               " asked for a non-positive dilation at step " +
+                               std::to_string(step_) + ": stress " + std::to_string(sigma) +
+                               " far from target " + std::to_string(target) +
+                               " (raise period or modulus)");
             factors[axis] = std::cbrt(arg);
         }
     }
@@ -203,7 +235,8 @@ void Engine::applyBoxControls() {
         // A prescribed length is set exactly, so it never drifts by round-off.
         const AxisControl& c = controls_[static_cast<std::size_t>(axis)];
         if (c.mode == AxisMode::StrainRate)
-            (axis == 0 ? box_.lx : box_.ly) = c.referenceLength * (1.0 + c.rate * (time_ - c.referenceTime));
+            (axis == 0 ? box_.lx : box_.ly) =
+                c.referenceLength * (1.0 + c.rate * (time_ - c.referenceTime));
     }
 }
 

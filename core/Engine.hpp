@@ -24,13 +24,13 @@ struct EngineSettings {
     double skin = 0.3;
     std::int64_t sortEvery = 1000;  // steps between re-sorts along cells (0: never)
     int threads = 1;
-    bool simd = true;               // false: the scalar reference kernel
+    bool simd = true;  // false: the scalar reference kernel
     bool kineticInBarostat = false;
     EffectSet effects;
 };
 
 class Engine {
-public:
+  public:
     Engine(ParticleStore particles, Box box, const EngineSettings& settings);
 
     // Advances n steps: kick-drift, list check, forces, kick, box controls.
@@ -44,7 +44,9 @@ public:
     const EngineSettings& settings() const { return settings_; }
 
     void setAxisControl(int axis, AxisControl control);
-    const AxisControl& axisControl(int axis) const { return controls_[static_cast<std::size_t>(axis)]; }
+    const AxisControl& axisControl(int axis) const {
+        return controls_[static_cast<std::size_t>(axis)];
+    }
 
     // Stress and counts from the last force evaluation; kinetic parts from the current velocities.
     Observables observe() const;
@@ -63,7 +65,7 @@ public:
     // The largest time step for which the stiffest contact stays stable (Verlet: 2/omega_max).
     double stableTimeStep() const;
 
-private:
+  private:
     void rebuildList();
     void computeForces(bool updateHistory, bool kick);
     void applyBoxControls();

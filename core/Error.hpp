@@ -8,13 +8,13 @@ namespace grains {
 
 // Bad input: a scene key, a file, a flag. The front end exits with code 2.
 class InputError : public std::runtime_error {
-public:
+  public:
     explicit InputError(const std::string& what) : std::runtime_error(what) {}
 };
 
 // A run that cannot go on: NaN, an unphysical overlap, a full disk. Exit code 3.
 class RunError : public std::runtime_error {
-public:
+  public:
     explicit RunError(const std::string& what) : std::runtime_error(what) {}
 };
 

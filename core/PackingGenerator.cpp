@@ -9,7 +9,8 @@ namespace grains {
 
 Box generateRandomPacking(const RandomPacking& spec, ParticleStore& p) {
     const auto n = static_cast<std::size_t>(spec.n);
-    const auto nBig = static_cast<std::size_t>(std::llround(spec.bigFraction * static_cast<double>(spec.n)));
+    const auto nBig =
+        static_cast<std::size_t>(std::llround(spec.bigFraction * static_cast<double>(spec.n)));
     const double rb = spec.smallRadius * spec.sizeRatio;
     p.resize(n);
     double diskArea = 0.0;

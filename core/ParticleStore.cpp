@@ -40,7 +40,8 @@ void ParticleStore::permute(std::span<const std::int32_t> order) {
 
 std::vector<std::int32_t> ParticleStore::slotOfId() const {
     std::vector<std::int32_t> slot(size());
-    for (std::size_t s = 0; s < size(); ++s) slot[static_cast<std::size_t>(id[s])] = static_cast<std::int32_t>(s);
+    for (std::size_t s = 0; s < size(); ++s)
+        slot[static_cast<std::size_t>(id[s])] = static_cast<std::int32_t>(s);
     return slot;
 }
 

@@ -12,7 +12,7 @@
 namespace grains {
 
 class ParticleStore {
-public:
+  public:
     void resize(std::size_t n);
     std::size_t size() const { return x.size(); }
 
@@ -32,7 +32,8 @@ public:
     AlignedVector<double> x, y, vx, vy, omega;
     AlignedVector<double> fx, fy, torque;
     AlignedVector<double> radius, mass, invMass, invInertia;
-    AlignedVector<double> xBuild, yBuild;  // positions at the last list build, remapped with the box
+    AlignedVector<double> xBuild,
+        yBuild;  // positions at the last list build, remapped with the box
     AlignedVector<std::int32_t> imageX, imageY;
     AlignedVector<std::int32_t> id;    // original index
     AlignedVector<std::int32_t> type;  // 1 = small, 2 = big (LAMMPS types)

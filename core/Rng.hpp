@@ -21,7 +21,7 @@ inline std::uint64_t deriveSeed(std::uint64_t sceneSeed, std::uint64_t k) {
 }
 
 class Rng {
-public:
+  public:
     explicit Rng(std::uint64_t seed) {
         for (auto& w : s_) w = splitMix64(seed);
     }
@@ -39,7 +39,7 @@ public:
     // Uniform in [0, 1) with 53 random bits.
     double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
 
-private:
+  private:
     static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
     std::uint64_t s_[4];
 };

@@ -1,6 +1,10 @@
 #include "core/SceneSetup.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "core/EffectSelection.hpp"
+#include "core/Error.hpp"
 #include "core/PackingGenerator.hpp"
 
 namespace grains {
@@ -40,6 +44,28 @@ InitialState makeInitialState(const SceneConfig& scene, std::uint64_t sampleSeed
     s.box = generateRandomPacking(spec, s.particles);
     s.particles.setMassesFromRadii(sys.density, sys.inertiaFactor);
     return s;
+}
+
+double stableTimeStep(const SceneConfig& scene) {
+    double rmin = 0.5;
+    if (!scene.system.lammpsData.empty()) {
+        const LammpsData data = readLammpsData(scene.system.lammpsData);
+        rmin = 0.5 * data.atoms.front().diameter;
+        for (const auto& a : data.atoms) rmin = std::min(rmin, 0.5 * a.diameter);
+    }
+    const double mmin = scene.system.density * M_PI * rmin * rmin;
+    const ContactConfig& c = scene.contact;
+    const double k =
+        std::max(c.kn, c.mu > 0.0 ? c.kt * (1.0 + 1.0 / scene.system.inertiaFactor) : 0.0);
+    return 2.0 / std::sqrt(2.0 * k / mmin);
+}
+
+void checkTimeStep(const SceneConfig& scene) {
+    const double bound = stableTimeStep(scene);
+    if (scene.run.dt >= bound)
+        throw InputError(scene.sourcePath + ": [run] dt = " + std::to_string(scene.run.dt) +
+                         " is above the stability bound " + std::to_string(bound) +
+                         " of the stiffest contact (2/omega_max, omega_max^2 = 2 k_max/m_min)");
 }
 
 EngineSettings engineSettingsFor(const SceneConfig& scene) {

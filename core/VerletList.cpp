@@ -137,7 +137,8 @@ void VerletList::buildTranspose(std::size_t n) {
 
 void VerletList::relabel(std::span<const std::int32_t> order) {
     std::vector<std::int32_t> newSlot(order.size());
-    for (std::size_t s = 0; s < order.size(); ++s) newSlot[static_cast<std::size_t>(order[s])] = static_cast<std::int32_t>(s);
+    for (std::size_t s = 0; s < order.size(); ++s)
+        newSlot[static_cast<std::size_t>(order[s])] = static_cast<std::int32_t>(s);
     const std::size_t pairs = pairI.size();
     std::vector<std::size_t> perm(pairs);
     AlignedVector<std::int32_t> a(pairs), b(pairs);

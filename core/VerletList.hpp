@@ -17,7 +17,7 @@
 namespace grains {
 
 class VerletList {
-public:
+  public:
     // Lists every pair with |r_ij| < R_i + R_j + skin (positions must be wrapped) and
     // carries the history of pairs listed before over to the new list.
     void build(const ParticleStore& p, const Box& box, double skin, int threads);
@@ -41,9 +41,10 @@ public:
     AlignedVector<std::int32_t> colPair;
     AlignedVector<double> history0, history1;
 
-private:
-    void mergeHistory(const AlignedVector<std::int32_t>& oldI, const AlignedVector<std::int32_t>& oldJ,
-                      const AlignedVector<double>& oldH0, const AlignedVector<double>& oldH1);
+  private:
+    void mergeHistory(const AlignedVector<std::int32_t>& oldI,
+                      const AlignedVector<std::int32_t>& oldJ, const AlignedVector<double>& oldH0,
+                      const AlignedVector<double>& oldH1);
     void buildTranspose(std::size_t n);
 
     CellGrid grid_;

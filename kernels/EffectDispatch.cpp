@@ -9,7 +9,8 @@ namespace grains {
 namespace {
 
 #define GRAINS_COUNT(bits) +1
-static_assert(0 GRAINS_EFFECT_SETS_SEED(GRAINS_COUNT) GRAINS_EFFECT_SETS_LAMMPS(GRAINS_COUNT) == 76);
+static_assert(0 GRAINS_EFFECT_SETS_SEED(GRAINS_COUNT)
+                  GRAINS_EFFECT_SETS_LAMMPS(GRAINS_COUNT) == 76);
 #undef GRAINS_COUNT
 #define GRAINS_CHECK(bits) static_assert(isCanonical(bits));
 GRAINS_EFFECT_SETS_SEED(GRAINS_CHECK)
@@ -38,8 +39,9 @@ KernelSet kernelsFor(EffectSet e, bool simd) {
     k.pairForces = simd ? simdPairKernel(e.bits) : nullptr;
     const bool rot = e.has(kRotation), drag = e.has(kGlobalDrag);
     k.kickDrift = rot ? &kickDrift<true> : &kickDrift<false>;
-    k.sumForcesAndKick = rot ? (drag ? &sumForcesAndKick<true, true> : &sumForcesAndKick<true, false>)
-                             : (drag ? &sumForcesAndKick<false, true> : &sumForcesAndKick<false, false>);
+    k.sumForcesAndKick =
+        rot ? (drag ? &sumForcesAndKick<true, true> : &sumForcesAndKick<true, false>)
+            : (drag ? &sumForcesAndKick<false, true> : &sumForcesAndKick<false, false>);
     return k;
 }
 

@@ -40,9 +40,8 @@ void pairForcesReference(EffectSet e, const ContactParams& cp, const PairInputs&
         double ftx = 0.0, fty = 0.0;
         bool slides = false;
         if (e.tangential()) {
-            const double wsum = e.has(kRotation)
-                                    ? in.radius[i] * in.omega[i] + in.radius[j] * in.omega[j]
-                                    : 0.0;
+            const double wsum =
+                e.has(kRotation) ? in.radius[i] * in.omega[i] + in.radius[j] * in.omega[j] : 0.0;
             // Relative velocity of the contact points, tangential part (e_t = z x e_n).
             const double vtx = vrx - vn * enx + eny * wsum;
             const double vty = vry - vn * eny - enx * wsum;

@@ -18,11 +18,12 @@ inline constexpr std::size_t W = Batch::size;
 inline Batch gather(const double* base, const std::int32_t* idx) {
 #if defined(__AVX512F__)
     static_assert(W == 8);
-    return Batch(_mm512_i32gather_pd(_mm256_load_si256(reinterpret_cast<const __m256i*>(idx)),
-                                     base, 8));
+    return Batch(
+        _mm512_i32gather_pd(_mm256_load_si256(reinterpret_cast<const __m256i*>(idx)), base, 8));
 #elif defined(__AVX2__)
     static_assert(W == 4);
-    return Batch(_mm256_i32gather_pd(base, _mm_load_si128(reinterpret_cast<const __m128i*>(idx)), 8));
+    return Batch(
+        _mm256_i32gather_pd(base, _mm_load_si128(reinterpret_cast<const __m128i*>(idx)), 8));
 #else
     alignas(64) double lanes[W];
     for (std::size_t l = 0; l < W; ++l) lanes[l] = base[idx[l]];
@@ -119,8 +120,8 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
                         hx = simd::loadPairs(out.history0, k, valid) + vtx * dt;
                         hy = simd::loadPairs(out.history1, k, valid) + vty * dt;
                     } else {
-                        const Batch xi0 = simd::loadPairs(out.history0, k, valid) +
-                                          (-eny * vtx + enx * vty) * dt;
+                        const Batch xi0 =
+                            simd::loadPairs(out.history0, k, valid) + (-eny * vtx + enx * vty) * dt;
                         hx = -eny * xi0;
                         hy = enx * xi0;
                     }

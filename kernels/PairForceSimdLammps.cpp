@@ -4,7 +4,7 @@
 
 namespace grains {
 
-#define GRAINS_INSTANTIATE(bits)                                                            \
+#define GRAINS_INSTANTIATE(bits)                                                           \
     template void pairForcesSimd<bits>(const ContactParams&, const PairInputs&,            \
                                        const PairOutputs&, std::size_t, std::size_t, bool, \
                                        PairBlockSums&);

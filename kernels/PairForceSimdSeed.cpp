@@ -4,14 +4,18 @@
 
 namespace grains {
 
-#define GRAINS_INSTANTIATE(bits)                                                            \
+#define GRAINS_INSTANTIATE(bits)                                                           \
     template void pairForcesSimd<bits>(const ContactParams&, const PairInputs&,            \
                                        const PairOutputs&, std::size_t, std::size_t, bool, \
                                        PairBlockSums&);
 GRAINS_EFFECT_SETS_SEED(GRAINS_INSTANTIATE)
 #undef GRAINS_INSTANTIATE
 
-std::size_t simdWidth() { return simd::W; }
-const char* simdArchName() { return simd::Arch::name(); }
+std::size_t simdWidth() {
+    return simd::W;
+}
+const char* simdArchName() {
+    return simd::Arch::name();
+}
 
 }  // namespace grains

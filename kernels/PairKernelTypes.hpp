@@ -19,11 +19,11 @@ struct PairInputs {
 };
 
 struct PairOutputs {
-    double* fx;          // force on i from j (j gets minus this)
+    double* fx;  // force on i from j (j gets minus this)
     double* fy;
-    double* tq;          // e_n x F_t: torque_i -= R_i tq, torque_j -= R_j tq
-    double* history0;    // scalar along e_t, or x of the vector
-    double* history1;    // y of the vector (projected history only)
+    double* tq;        // e_n x F_t: torque_i -= R_i tq, torque_j -= R_j tq
+    double* history0;  // scalar along e_t, or x of the vector
+    double* history1;  // y of the vector (projected history only)
 };
 
 // Partial sums over one fixed block of pairs. Blocks are summed in order afterwards, so
@@ -33,8 +33,12 @@ struct PairBlockSums {
     double overlap = 0;                // sum of overlaps of touching pairs
     double contacts = 0, sliding = 0;  // counts (exact in double up to 2^53)
     PairBlockSums& operator+=(const PairBlockSums& o) {
-        wxx += o.wxx; wyy += o.wyy; wxy += o.wxy; overlap += o.overlap;
-        contacts += o.contacts; sliding += o.sliding;
+        wxx += o.wxx;
+        wyy += o.wyy;
+        wxy += o.wxy;
+        overlap += o.overlap;
+        contacts += o.contacts;
+        sliding += o.sliding;
         return *this;
     }
 };

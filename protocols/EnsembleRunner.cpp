@@ -10,9 +10,10 @@
 #include <sstream>
 #include <vector>
 
-#include "core/Error.hpp"
 #include "core/EffectSelection.hpp"
+#include "core/Error.hpp"
 #include "core/Rng.hpp"
+#include "core/SceneSetup.hpp"
 #include "core/config/SceneParser.hpp"
 #include "protocols/Progress.hpp"
 #include "protocols/ResultFile.hpp"
@@ -47,19 +48,23 @@ std::string readFile(const fs::path& p) {
 
 // The manifest pins what the parts belong to, so --resume cannot mix two runs.
 std::string manifestText(const std::string& sceneText, const RunOptions& o) {
-    return "samples = " + std::to_string(o.samples) + "\nshard = \"" + std::to_string(o.shardIndex) + "/" +
-           std::to_string(o.shardCount) + "\"\n---\n" + sceneText;
+    return "samples = " + std::to_string(o.samples) + "\nshard = \"" +
+           std::to_string(o.shardIndex) + "/" + std::to_string(o.shardCount) + "\"\n---\n" +
+           sceneText;
 }
 
 }  // namespace
 
-RunSummary runEnsemble(const SceneConfig& sceneIn, const RunOptions& o, const std::atomic<bool>* cancel) {
+RunSummary runEnsemble(const SceneConfig& sceneIn, const RunOptions& o,
+                       const std::atomic<bool>* cancel) {
     const auto start = std::chrono::steady_clock::now();
     SceneConfig scene = sceneIn;
     if (o.seed) scene.system.seed = *o.seed;
     if (o.samples < 1) throw InputError("--samples must be at least 1");
     if (o.shardCount < 1 || o.shardIndex < 0 || o.shardIndex >= o.shardCount)
         throw InputError("--shard i/K needs 0 <= i < K");
+    checkTimeStep(scene);
+    for (double mu : scene.sweep.mu) checkTimeStep(sceneAtPoint(scene, mu, std::nullopt));
     const std::string sceneText = renderResolvedScene(scene);
     const fs::path out(o.out), parts(o.out + ".parts");
     const std::string manifest = manifestText(sceneText, o);
@@ -67,18 +72,23 @@ RunSummary runEnsemble(const SceneConfig& sceneIn, const RunOptions& o, const st
     if (o.resume) {
         if (!fs::exists(parts / "manifest.txt")) {
             if (fs::exists(out)) throw InputError(o.out + ": already complete, nothing to resume");
-            throw InputError(o.out + ": no interrupted run to resume (" + parts.string() + " not found)");
+            throw InputError(o.out + ": no interrupted run to resume (" + parts.string() +
+                             " not found)");
         }
         const std::string old = readFile(parts / "manifest.txt");
         const std::string oldBody = old.substr(old.find('\n') + 1);
         if (oldBody != manifest)
-            throw InputError(o.out + ": --resume with a different scene, sample count or shard than the "
-                             "interrupted run (" + (parts / "manifest.txt").string() + ")");
+            throw InputError(o.out +
+                             ": --resume with a different scene, sample count or shard than the "
+                             "interrupted run (" +
+                             (parts / "manifest.txt").string() + ")");
     } else {
         if (fs::exists(out) && !o.force)
-            throw InputError(o.out + ": exists; use --force to replace it or --resume to finish it");
+            throw InputError(o.out +
+                             ": exists; use --force to replace it or --resume to finish it");
         if (fs::exists(parts) && !o.force)
-            throw InputError(parts.string() + ": an interrupted run is here; use --resume to finish it or "
+            throw InputError(parts.string() +
+                             ": an interrupted run is here; use --resume to finish it or "
                              "--force to start over");
         fs::remove_all(parts);
         fs::create_directories(parts);
@@ -103,14 +113,16 @@ RunSummary runEnsemble(const SceneConfig& sceneIn, const RunOptions& o, const st
                     if (p.numbers.count("p0")) p0Value = p.numbers.at("p0");
             for (std::int64_t k = 0; k < o.samples; ++k) {
                 SamplePlace place{sweep ? point : -1, k, at.contact.mu, p0Value};
-                all.push_back({place, at, deriveSeed(scene.system.seed, static_cast<std::uint64_t>(k)),
+                all.push_back({place, at,
+                               deriveSeed(scene.system.seed, static_cast<std::uint64_t>(k)),
                                (parts / partFileName(place)).string()});
             }
             ++point;
         }
     std::vector<const WorkItem*> mine, pending;
     for (std::size_t w = 0; w < all.size(); ++w)
-        if (static_cast<int>(w % static_cast<std::size_t>(o.shardCount)) == o.shardIndex) mine.push_back(&all[w]);
+        if (static_cast<int>(w % static_cast<std::size_t>(o.shardCount)) == o.shardIndex)
+            mine.push_back(&all[w]);
     for (const WorkItem* w : mine)
         if (!samplePartComplete(w->part)) pending.push_back(w);
 
@@ -134,7 +146,8 @@ RunSummary runEnsemble(const SceneConfig& sceneIn, const RunOptions& o, const st
         if (stop.load() || (cancel && cancel->load())) continue;
         const WorkItem& item = *pending[w];
         try {
-            const SampleRecord record = runSample(item.scene, item.place.index, item.seed, threadsPerSample, cancel);
+            const SampleRecord record =
+                runSample(item.scene, item.place.index, item.seed, threadsPerSample, cancel);
             writeSamplePart(item.part, record, item.place);
             progress.sampleFinished(item.place.index, record.wallSeconds);
         } catch (const std::exception& e) {
@@ -152,7 +165,8 @@ RunSummary runEnsemble(const SceneConfig& sceneIn, const RunOptions& o, const st
                        "; rerun with --resume to finish");
     if (!firstError.empty()) {
         if (inputError) throw InputError(firstError);
-        throw RunError(firstError + " (finished samples are kept in " + parts.string() + "; --resume continues)");
+        throw RunError(firstError + " (finished samples are kept in " + parts.string() +
+                       "; --resume continues)");
     }
     summary.samplesRun = static_cast<std::int64_t>(pending.size());
 
@@ -169,7 +183,8 @@ RunSummary runEnsemble(const SceneConfig& sceneIn, const RunOptions& o, const st
     for (const WorkItem* w : mine) finished.emplace_back(w->place, w->part);
     assembleResultFile(o.out, prov, finished);
     fs::remove_all(parts);
-    summary.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    summary.wallSeconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return summary;
 }
 

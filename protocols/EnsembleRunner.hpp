@@ -14,13 +14,13 @@ namespace grains {
 struct RunOptions {
     std::string out;
     std::int64_t samples = 1;
-    int threads = 0;                      // 0: all cores
-    std::optional<std::uint64_t> seed;    // overrides [system] seed
+    int threads = 0;                    // 0: all cores
+    std::optional<std::uint64_t> seed;  // overrides [system] seed
     bool resume = false;
     bool force = false;
     bool progress = true;
-    int shardIndex = 0, shardCount = 1;   // --shard i/K
-    std::string command;                  // the command line, for provenance
+    int shardIndex = 0, shardCount = 1;  // --shard i/K
+    std::string command;                 // the command line, for provenance
 };
 
 struct RunSummary {

@@ -19,8 +19,12 @@ std::string formatDuration(double seconds) {
 }  // namespace
 
 Progress::Progress(std::int64_t total, std::int64_t alreadyDone, bool enabled)
-    : total_(total), done_(alreadyDone), doneAtStart_(alreadyDone), enabled_(enabled),
-      terminal_(::isatty(STDERR_FILENO) != 0), start_(std::chrono::steady_clock::now()) {
+    : total_(total),
+      done_(alreadyDone),
+      doneAtStart_(alreadyDone),
+      enabled_(enabled),
+      terminal_(::isatty(STDERR_FILENO) != 0),
+      start_(std::chrono::steady_clock::now()) {
     std::lock_guard lock(mutex_);
     if (enabled_ && terminal_) draw(false);
 }
@@ -32,9 +36,11 @@ void Progress::sampleFinished(std::int64_t index, double wallSeconds) {
     if (terminal_) {
         draw(false);
     } else {
-        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+        const double elapsed =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
         const double rate = static_cast<double>(done_ - doneAtStart_) / elapsed;
-        std::fprintf(stderr, "grains: sample %lld done in %.1f s (%lld/%lld, %.3g samples/h, ETA %s)\n",
+        std::fprintf(stderr,
+                     "grains: sample %lld done in %.1f s (%lld/%lld, %.3g samples/h, ETA %s)\n",
                      static_cast<long long>(index), wallSeconds, static_cast<long long>(done_),
                      static_cast<long long>(total_), rate * 3600.0,
                      formatDuration(static_cast<double>(total_ - done_) / rate).c_str());
@@ -54,17 +60,19 @@ void Progress::finish() {
 }
 
 void Progress::draw(bool final) {
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     const std::int64_t fresh = done_ - doneAtStart_;
     const double rate = elapsed > 0 ? static_cast<double>(fresh) / elapsed : 0.0;
     constexpr int width = 30;
     const int filled = total_ > 0 ? static_cast<int>(width * done_ / total_) : width;
     std::string bar(static_cast<std::size_t>(filled), '#');
     bar.resize(width, '.');
-    const std::string eta = fresh > 0 ? formatDuration(static_cast<double>(total_ - done_) / rate) : "--";
+    const std::string eta =
+        fresh > 0 ? formatDuration(static_cast<double>(total_ - done_) / rate) : "--";
     std::fprintf(stderr, "\r\033[K[%s] %lld/%lld samples  %.3g samples/h  elapsed %s  ETA %s%s",
-                 bar.c_str(), static_cast<long long>(done_), static_cast<long long>(total_), rate * 3600.0,
-                 formatDuration(elapsed).c_str(), eta.c_str(), final ? "\n" : "");
+                 bar.c_str(), static_cast<long long>(done_), static_cast<long long>(total_),
+                 rate * 3600.0, formatDuration(elapsed).c_str(), eta.c_str(), final ? "\n" : "");
     std::fflush(stderr);
 }
 

@@ -9,13 +9,13 @@
 namespace grains {
 
 class Progress {
-public:
+  public:
     Progress(std::int64_t total, std::int64_t alreadyDone, bool enabled);
     void sampleFinished(std::int64_t index, double wallSeconds);
     void note(const std::string& line);
     void finish();
 
-private:
+  private:
     void draw(bool final);
     std::mutex mutex_;
     std::int64_t total_, done_, doneAtStart_;

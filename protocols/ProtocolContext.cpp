@@ -19,11 +19,22 @@ Observables recordRow(ProtocolContext& ctx, const Box& reference) {
     const Observables o = ctx.engine.observe();
     const StrainState e = strainSince(reference, ctx.engine.box());
     if (!std::isfinite(o.sxx) || !std::isfinite(o.syy) || !std::isfinite(o.ekin) ||
-        !std::isfinite(o.lx) || !std::isfinite(o.ly))
-        throw RunError("non-finite state at step " + std::to_string(o.step) +
-                       " (stress or kinetic energy is NaN/Inf): the time step is likely above the "
-                       "stability bound " + std::to_string(ctx.engine.stableTimeStep()) +
-                       " or the barostat period too short");
+        !std::isfinite(o.lx) || !std::isfinite(o.ly)) {
+        const ParticleStore& p = ctx.engine.particles();
+        std::string who = "no particle is non-finite: the box or the barostat diverged";
+        for (std::size_t i = 0; i < p.size(); ++i)
+            if (!std::isfinite(p.x[i]) || !std::isfinite(p.y[i]) || !std::isfinite(p.vx[i]) ||
+                !std::isfinite(p.vy[i]) || !std::isfinite(p.omega[i])) {
+                who = "particle " + std::to_string(p.id[i]) + " (radius " +
+                      std::to_string(p.radius[i]) + ") is the first non-finite one";
+                break;
+            }
+        throw RunError("non-finite state at step " + std::to_string(o.step) + " of protocol " +
+                       std::to_string(ctx.protocolIndex) + ": " + who +
+                       "; likely cause: the time step near or above the stability bound " +
+                       std::to_string(ctx.engine.stableTimeStep()) +
+                       " or a barostat period too short for the pressure jump");
+    }
     ctx.record.series.append({{"step", static_cast<double>(o.step)},
                               {"time", o.time},
                               {"protocol", static_cast<double>(ctx.protocolIndex)},

@@ -16,7 +16,7 @@ struct ProtocolContext {
     SampleRecord& record;
     int protocolIndex = 0;
     const std::atomic<bool>* cancel = nullptr;  // set on Ctrl-C: stop at the next record step
-    const Engine* prepared = nullptr;           // the state after compress (oscillate restarts from it)
+    const Engine* prepared = nullptr;  // the state after compress (oscillate restarts from it)
 };
 
 // Strains relative to a reference box (the box at the protocol's start): engineering.

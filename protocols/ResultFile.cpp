@@ -11,23 +11,26 @@
 
 namespace grains {
 
-std::string grainsVersion() { return std::string(GRAINS_VERSION) + " (" + GRAINS_GIT_COMMIT + ")"; }
+std::string grainsVersion() {
+    return std::string(GRAINS_VERSION) + " (" + GRAINS_GIT_COMMIT + ")";
+}
 
 std::string buildDescription() {
-    return std::string(GRAINS_COMPILER) + ", flags " + GRAINS_CXX_FLAGS + ", SIMD " + simdArchName() +
-           " x" + std::to_string(simdWidth());
+    return std::string(GRAINS_COMPILER) + ", flags " + GRAINS_CXX_FLAGS + ", SIMD " +
+           simdArchName() + " x" + std::to_string(simdWidth());
 }
 
 std::string partFileName(const SamplePlace& place) {
     char name[64];
-    std::snprintf(name, sizeof name, "sample_p%03lld_%06lld.h5", static_cast<long long>(place.point),
-                  static_cast<long long>(place.index));
+    std::snprintf(name, sizeof name, "sample_p%03lld_%06lld.h5",
+                  static_cast<long long>(place.point), static_cast<long long>(place.index));
     return name;
 }
 
 std::string samplePath(const SamplePlace& place) {
     const std::string k = std::to_string(place.index);
-    return place.point < 0 ? "/samples/" + k : "/points/" + std::to_string(place.point) + "/samples/" + k;
+    return place.point < 0 ? "/samples/" + k
+                           : "/points/" + std::to_string(place.point) + "/samples/" + k;
 }
 
 namespace {
@@ -36,7 +39,8 @@ constexpr const char* kLayout = "grains-run-1 (docs/hdf5-layout.md)";
 
 void writeRecord(Hdf5File& f, const std::string& g, const SampleRecord& r) {
     f.createGroups(g + "/series");
-    for (const auto& [name, values] : r.series.columns()) f.writeDoubleArray(g + "/series/" + name, values);
+    for (const auto& [name, values] : r.series.columns())
+        f.writeDoubleArray(g + "/series/" + name, values);
     f.writeInt64Attribute(g, "index", r.index);
     f.writeInt64Attribute(g, "seed", static_cast<std::int64_t>(r.seed));
     f.writeStringAttribute(g, "effects", r.effects);
@@ -59,10 +63,15 @@ void writeRecord(Hdf5File& f, const std::string& g, const SampleRecord& r) {
         f.writeDoubleArray(dg + "/y_start", d.yStart);
         f.writeDoubleArray(dg + "/x_end", d.xEnd);
         f.writeDoubleArray(dg + "/y_end", d.yEnd);
-        for (const auto& [name, value] : std::initializer_list<std::pair<const char*, double>>{
-                 {"sigma_start", d.sigmaStart}, {"sigma_end", d.sigmaEnd}, {"eps_start", d.epsStart},
-                 {"eps_end", d.epsEnd}, {"lx_start", d.lxStart}, {"ly_start", d.lyStart},
-                 {"lx_end", d.lxEnd}, {"ly_end", d.lyEnd}})
+        for (const auto& [name, value] :
+             std::initializer_list<std::pair<const char*, double>>{{"sigma_start", d.sigmaStart},
+                                                                   {"sigma_end", d.sigmaEnd},
+                                                                   {"eps_start", d.epsStart},
+                                                                   {"eps_end", d.epsEnd},
+                                                                   {"lx_start", d.lxStart},
+                                                                   {"ly_start", d.lyStart},
+                                                                   {"lx_end", d.lxEnd},
+                                                                   {"ly_end", d.lyEnd}})
             f.writeDoubleAttribute(dg, name, value);
         f.writeInt64Attribute(dg, "step_start", d.stepStart);
         f.writeInt64Attribute(dg, "step_end", d.stepEnd);
@@ -83,7 +92,8 @@ void writeRecord(Hdf5File& f, const std::string& g, const SampleRecord& r) {
 
 }  // namespace
 
-void writeSamplePart(const std::string& partPath, const SampleRecord& record, const SamplePlace& place) {
+void writeSamplePart(const std::string& partPath, const SampleRecord& record,
+                     const SamplePlace& place) {
     const std::string tmp = temporaryPathFor(partPath);
     try {
         Hdf5File f(tmp, Hdf5File::Mode::CreateTruncate);
@@ -104,7 +114,8 @@ bool samplePartComplete(const std::string& partPath) {
     if (!std::filesystem::exists(partPath)) return false;
     try {
         Hdf5File f(partPath, Hdf5File::Mode::ReadOnly);
-        return f.hasAttribute("/sample", "complete") && f.readInt64Attribute("/sample", "complete") == 1;
+        return f.hasAttribute("/sample", "complete") &&
+               f.readInt64Attribute("/sample", "complete") == 1;
     } catch (const std::exception&) {
         return false;
     }
@@ -151,21 +162,25 @@ void assembleResultFile(const std::string& finalPath, const RunProvenance& prov,
 void mergeResultFiles(const std::string& finalPath, const std::vector<std::string>& inputs,
                       const std::string& command) {
     if (inputs.empty()) throw InputError("grains merge: no input files");
-    if (std::filesystem::exists(finalPath)) throw InputError(finalPath + ": exists; merge writes a new file");
+    if (std::filesystem::exists(finalPath))
+        throw InputError(finalPath + ": exists; merge writes a new file");
     std::vector<Hdf5File> files;
     for (const auto& in : inputs) {
         if (!std::filesystem::exists(in)) throw InputError(in + ": no such file");
         files.emplace_back(in, Hdf5File::Mode::ReadOnly);
         if (!files.back().hasAttribute("/", "layout"))
             throw InputError(in + ": not a grains result file (no layout attribute on /)");
-        if (files.back().readStringAttribute("/", "scene") != files.front().readStringAttribute("/", "scene"))
-            throw InputError(in + ": ran a different scene than " + inputs.front() + "; only shards of one run merge");
+        if (files.back().readStringAttribute("/", "scene") !=
+            files.front().readStringAttribute("/", "scene"))
+            throw InputError(in + ": ran a different scene than " + inputs.front() +
+                             "; only shards of one run merge");
     }
     const std::string tmp = temporaryPathFor(finalPath);
     try {
         Hdf5File out(tmp, Hdf5File::Mode::CreateTruncate);
         const Hdf5File& first = files.front();
-        for (const char* name : {"grains_version", "build", "scene", "scene_source", "created", "effects"})
+        for (const char* name :
+             {"grains_version", "build", "scene", "scene_source", "created", "effects"})
             out.writeStringAttribute("/", name, first.readStringAttribute("/", name));
         out.writeStringAttribute("/", "command", command);
         out.writeStringAttribute("/", "layout", kLayout);
@@ -178,11 +193,14 @@ void mergeResultFiles(const std::string& finalPath, const std::vector<std::strin
             std::vector<std::string> groups;
             if (files[i].exists("/samples")) groups.push_back("/samples");
             if (files[i].exists("/points"))
-                for (const auto& pt : files[i].children("/points")) groups.push_back("/points/" + pt + "/samples");
+                for (const auto& pt : files[i].children("/points"))
+                    groups.push_back("/points/" + pt + "/samples");
             for (const auto& g : groups)
                 for (const auto& k : files[i].children(g)) {
                     const auto key = std::make_pair(g, std::stoll(k));
-                    if (samples.count(key)) throw InputError(inputs[i] + ": sample " + g + "/" + k + " is also in " + inputs[samples[key].first]);
+                    if (samples.count(key))
+                        throw InputError(inputs[i] + ": sample " + g + "/" + k + " is also in " +
+                                         inputs[samples[key].first]);
                     samples[key] = {i, g + "/" + k};
                 }
         }
@@ -193,7 +211,8 @@ void mergeResultFiles(const std::string& finalPath, const std::vector<std::strin
                 const std::string pg = g.substr(0, g.rfind("/samples"));
                 if (!out.hasAttribute(pg, "mu"))
                     for (const char* name : {"mu", "p0"})
-                        out.writeDoubleAttribute(pg, name, files[where.first].readDoubleAttribute(pg, name));
+                        out.writeDoubleAttribute(pg, name,
+                                                 files[where.first].readDoubleAttribute(pg, name));
             }
             out.copyFrom(files[where.first], where.second, where.second);
         }

@@ -15,10 +15,10 @@
 namespace grains {
 
 struct RunProvenance {
-    std::string sceneText;    // the complete resolved scene
+    std::string sceneText;  // the complete resolved scene
     std::string sceneSource;
     std::string command;
-    std::string created;      // UTC, ISO 8601; kept from the first start across resumes
+    std::string created;  // UTC, ISO 8601; kept from the first start across resumes
     std::int64_t samples = 0;
     std::uint64_t seed = 0;
     std::string effects;
@@ -34,7 +34,8 @@ struct SamplePlace {
 std::string partFileName(const SamplePlace& place);
 std::string samplePath(const SamplePlace& place);
 
-void writeSamplePart(const std::string& partPath, const SampleRecord& record, const SamplePlace& place);
+void writeSamplePart(const std::string& partPath, const SampleRecord& record,
+                     const SamplePlace& place);
 bool samplePartComplete(const std::string& partPath);
 
 void assembleResultFile(const std::string& finalPath, const RunProvenance& provenance,

@@ -9,7 +9,8 @@ void SeriesTable::append(const std::vector<std::pair<const char*, double>>& row)
         throw std::logic_error("series row with a different set of columns");
     for (const auto& [name, value] : row) {
         auto& col = columns_[name];
-        if (col.size() != rows_) throw std::logic_error(std::string("series column out of step: ") + name);
+        if (col.size() != rows_)
+            throw std::logic_error(std::string("series column out of step: ") + name);
         col.push_back(value);
     }
     ++rows_;

@@ -10,19 +10,19 @@ namespace grains {
 
 // One row of named columns per record step; every column has one value per row.
 class SeriesTable {
-public:
+  public:
     void append(const std::vector<std::pair<const char*, double>>& row);
     const std::map<std::string, std::vector<double>>& columns() const { return columns_; }
     std::size_t rows() const { return rows_; }
 
-private:
+  private:
     std::map<std::string, std::vector<double>> columns_;
     std::size_t rows_ = 0;
 };
 
 struct ProtocolResult {
     std::string kind;
-    std::map<std::string, double> values;     // e.g. sigma_f, eps_f, converged, steps
+    std::map<std::string, double> values;               // e.g. sigma_f, eps_f, converged, steps
     std::map<std::string, std::vector<double>> arrays;  // e.g. levels, G per level
 };
 

@@ -11,8 +11,8 @@
 
 namespace grains {
 
-SampleRecord runSample(const SceneConfig& scene, std::int64_t index, std::uint64_t seed, int threads,
-                       const std::atomic<bool>* cancel) {
+SampleRecord runSample(const SceneConfig& scene, std::int64_t index, std::uint64_t seed,
+                       int threads, const std::atomic<bool>* cancel) {
     const auto start = std::chrono::steady_clock::now();
     SampleRecord record;
     record.index = index;
@@ -22,14 +22,15 @@ SampleRecord runSample(const SceneConfig& scene, std::int64_t index, std::uint64
     // Threads inside a sample pay a barrier per kernel per step: below a few thousand
     // particles per thread that costs more than it saves.
     constexpr std::size_t kParticlesPerThread = 3000;
-    const auto useful = static_cast<int>(std::max<std::size_t>(1, init.particles.size() / kParticlesPerThread));
+    const auto useful =
+        static_cast<int>(std::max<std::size_t>(1, init.particles.size() / kParticlesPerThread));
     settings.threads = std::min(threads, useful);
     Engine engine(std::move(init.particles), init.box, settings);
     record.effects = describe(engine.effects());
     std::optional<Engine> prepared;
     for (std::size_t i = 0; i < scene.protocols.size(); ++i) {
-        ProtocolContext ctx{engine, scene, record, static_cast<int>(i), cancel,
-                            prepared ? &*prepared : nullptr};
+        ProtocolContext ctx{
+            engine, scene, record, static_cast<int>(i), cancel, prepared ? &*prepared : nullptr};
         record.protocols.push_back(runProtocol(ctx, scene.protocols[i]));
         if (scene.protocols[i].kind == "compress") prepared = engine;
     }
@@ -45,11 +46,13 @@ SampleRecord runSample(const SceneConfig& scene, std::int64_t index, std::uint64
         f.radius[k] = p.radius[i], f.type[k] = p.type[i];
     }
     record.steps = engine.stepCount();
-    record.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    record.wallSeconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return record;
 }
 
-SceneConfig sceneAtPoint(const SceneConfig& scene, std::optional<double> mu, std::optional<double> p0) {
+SceneConfig sceneAtPoint(const SceneConfig& scene, std::optional<double> mu,
+                         std::optional<double> p0) {
     SceneConfig s = scene;
     if (mu) s.contact.mu = *mu;
     if (p0)

@@ -1,5 +1,3 @@
-#include "core/io/AtomicFile.hpp"
-
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -9,6 +7,7 @@
 #include <string>
 
 #include "core/Error.hpp"
+#include "core/io/AtomicFile.hpp"
 
 namespace fs = std::filesystem;
 
@@ -16,11 +15,11 @@ namespace {
 
 // A fresh folder per test and process (ctest runs the tests as parallel processes).
 class ScratchDir {
-public:
+  public:
     ScratchDir() {
         const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
-        dir_ = fs::temp_directory_path() / ("grains_" + std::string(test->test_suite_name()) +
-                                            "_" + test->name() + "_" + std::to_string(::getpid()));
+        dir_ = fs::temp_directory_path() / ("grains_" + std::string(test->test_suite_name()) + "_" +
+                                            test->name() + "_" + std::to_string(::getpid()));
         fs::remove_all(dir_);
         fs::create_directories(dir_);
     }
@@ -28,7 +27,7 @@ public:
     std::string path(const std::string& name) const { return (dir_ / name).string(); }
     const fs::path& dir() const { return dir_; }
 
-private:
+  private:
     fs::path dir_;
 };
 
@@ -97,7 +96,8 @@ TEST(AtomicFile, CommitIntoAMissingFolderIsARunError) {
     ScratchDir scratch;
     std::string tmp = scratch.path("a.tmp");
     writeText(tmp, "data");
-    EXPECT_THROW(grains::commitTemporary(tmp, scratch.path("no/such/folder/out.txt")), grains::RunError);
+    EXPECT_THROW(grains::commitTemporary(tmp, scratch.path("no/such/folder/out.txt")),
+                 grains::RunError);
     EXPECT_TRUE(fs::exists(tmp));
 }
 

@@ -1,5 +1,3 @@
-#include "protocols/analysis/AvalancheCatalogue.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -8,6 +6,7 @@
 #include <random>
 
 #include "core/Error.hpp"
+#include "protocols/analysis/AvalancheCatalogue.hpp"
 
 namespace grains {
 namespace {
@@ -19,7 +18,8 @@ struct PlantedSeries {
     double dSigma;
     std::vector<double> sigma, compliance;
 
-    PlantedSeries(std::size_t samples, double dsigma, double c0, double noiseSd, std::mt19937_64& rng)
+    PlantedSeries(std::size_t samples, double dsigma, double c0, double noiseSd,
+                  std::mt19937_64& rng)
         : dSigma(dsigma) {
         std::normal_distribution<double> noise(0.0, noiseSd);
         for (std::size_t k = 0; k < samples; ++k) sigma.push_back(static_cast<double>(k) * dsigma);
@@ -37,12 +37,14 @@ struct PlantedSeries {
     // The height that makes the run [first, first + count) total size s over floor c0.
     double heightFor(double s, std::size_t first, std::size_t count, double c0) const {
         double weight = 0.0;
-        for (std::size_t k = first; k < first + count; ++k) weight += 0.5 * (sigma[k] + sigma[k + 1]) * dSigma;
+        for (std::size_t k = first; k < first + count; ++k)
+            weight += 0.5 * (sigma[k] + sigma[k + 1]) * dSigma;
         return s / weight - c0;
     }
     std::vector<double> strain() const {
         std::vector<double> eps{0.0};
-        for (std::size_t k = 0; k < compliance.size(); ++k) eps.push_back(eps.back() + compliance[k] * dSigma);
+        for (std::size_t k = 0; k < compliance.size(); ++k)
+            eps.push_back(eps.back() + compliance[k] * dSigma);
         return eps;
     }
 };
@@ -53,14 +55,16 @@ TEST(AvalancheCatalogue, NoiseFloorIsRobustToAvalanches) {
     std::mt19937_64 rng(4);
     PlantedSeries s(20001, 1e-4, 1.0, 0.02, rng);
     for (std::size_t k = 100; k < 20000; k += 100) s.plant(k, 3, 50.0);
-    const ComplianceSeries c = AvalancheCatalogue::compliance(s.sigma, s.strain(), AvalancheOptions{});
+    const ComplianceSeries c =
+        AvalancheCatalogue::compliance(s.sigma, s.strain(), AvalancheOptions{});
     EXPECT_NEAR(c.baseline.front(), 1.0, 0.002);
     EXPECT_NEAR(c.threshold.front(), 1.0 + 5.0 * 0.02, 0.006);
     EXPECT_NEAR(c.compliance[5], s.compliance[5], 1e-9);
 
     // A rolling window follows a drifting (softening) baseline.
     PlantedSeries drift(4001, 1e-4, 0.0, 0.02, rng);
-    for (std::size_t k = 0; k < drift.compliance.size(); ++k) drift.compliance[k] += 1.0 + 2.0 * static_cast<double>(k) / 4000.0;
+    for (std::size_t k = 0; k < drift.compliance.size(); ++k)
+        drift.compliance[k] += 1.0 + 2.0 * static_cast<double>(k) / 4000.0;
     AvalancheOptions rolling;
     rolling.floorWindow = 201;
     const ComplianceSeries r = AvalancheCatalogue::compliance(drift.sigma, drift.strain(), rolling);
@@ -84,7 +88,8 @@ TEST(AvalancheCatalogue, PlantedAvalanchesAreRecovered) {
         const double h = height(rng);
         const double size = s.plant(first, count, h);
         double weight = 0.0;
-        for (std::size_t k = first; k < first + count; ++k) weight += 0.5 * (s.sigma[k] + s.sigma[k + 1]) * s.dSigma;
+        for (std::size_t k = first; k < first + count; ++k)
+            weight += 0.5 * (s.sigma[k] + s.sigma[k + 1]) * s.dSigma;
         planted.push_back({first, count, size, h * weight, weight});
     }
     const std::vector<double> eps = s.strain();
@@ -115,15 +120,16 @@ TEST(AvalancheCatalogue, PlantedAvalanchesAreRecovered) {
     // Runs shorter than minIntervals are dropped.
     AvalancheCatalogue longOnly({.minIntervals = 10});
     longOnly.addSeries(s.sigma, eps);
-    const auto longCount = static_cast<std::size_t>(
-        std::count_if(planted.begin(), planted.end(), [](const Planted& p) { return p.count >= 10; }));
+    const auto longCount = static_cast<std::size_t>(std::count_if(
+        planted.begin(), planted.end(), [](const Planted& p) { return p.count >= 10; }));
     EXPECT_EQ(longOnly.avalanches().size(), longCount);
 }
 
-// An ensemble of series, one avalanche at the midpoint of each Delta bin in each, the largest (series 0) of size
-// S_max(Delta) = law(Delta), the others smaller. The bins' S_max then follow the law up to
-// the floor noise (~1%), so the fits must return the planted parameters.
-std::vector<AvalancheBin> plantedEnsemble(const std::vector<double>& edges, const std::function<double(double)>& law,
+// An ensemble of series, one avalanche at the midpoint of each Delta bin in each, the largest
+// (series 0) of size S_max(Delta) = law(Delta), the others smaller. The bins' S_max then follow the
+// law up to the floor noise (~1%), so the fits must return the planted parameters.
+std::vector<AvalancheBin> plantedEnsemble(const std::vector<double>& edges,
+                                          const std::function<double(double)>& law,
                                           std::uint64_t seed) {
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> fraction(0.3, 0.9);
@@ -139,8 +145,10 @@ std::vector<AvalancheBin> plantedEnsemble(const std::vector<double>& edges, cons
             // Longer runs for bigger events, up to 60 intervals, but never so long that the
             // height over the floor drops below 1 (50 noise sd).
             const double t = std::log(size / (0.3 * sMin)) / std::log(sMax / (0.3 * sMin));
-            const long tallest = std::lround(std::floor(size / ((1.0 - delta) * dsigma * (c0 + 1.0))));
-            const auto count = static_cast<std::size_t>(std::clamp(std::min(std::lround(2.0 + 58.0 * t), tallest), 1L, 60L));
+            const long tallest =
+                std::lround(std::floor(size / ((1.0 - delta) * dsigma * (c0 + 1.0))));
+            const auto count = static_cast<std::size_t>(
+                std::clamp(std::min(std::lround(2.0 + 58.0 * t), tallest), 1L, 60L));
             s.plant(first, count, s.heightFor(size, first, count, c0));
         }
         catalogue.addSeries(s.sigma, s.strain(), 1.0);
@@ -154,8 +162,8 @@ std::vector<AvalancheBin> plantedEnsemble(const std::vector<double>& edges, cons
 TEST(AvalancheCatalogue, PowerLawFitRecoversPlantedExponent) {
     const double alpha = 2.0, amplitude = 2e-5;
     const std::vector<double> edges = AvalancheCatalogue::logEdges(0.01, 0.8, 15);
-    const std::vector<AvalancheBin> bins =
-        plantedEnsemble(edges, [&](double d) { return amplitude * std::pow(d, -alpha); }, 21);
+    const std::vector<AvalancheBin> bins = plantedEnsemble(
+        edges, [&](double d) { return amplitude * std::pow(d, -alpha); }, 21);
     for (const AvalancheBin& b : bins) {
         EXPECT_GE(b.count, 8u);
         EXPECT_NEAR(b.maxSize, amplitude * std::pow(b.deltaMid, -alpha), 0.02 * b.maxSize);
@@ -175,8 +183,8 @@ TEST(AvalancheCatalogue, PowerLawFitRecoversPlantedExponent) {
 TEST(AvalancheCatalogue, ExponentialFitRecoversPlantedDeltaStar) {
     const double deltaStar = 0.15, amplitude = 0.05;
     const std::vector<double> edges = AvalancheCatalogue::uniformEdges(0.02, 0.9, 20);
-    const std::vector<AvalancheBin> bins =
-        plantedEnsemble(edges, [&](double d) { return amplitude * std::exp(-d / deltaStar); }, 22);
+    const std::vector<AvalancheBin> bins = plantedEnsemble(
+        edges, [&](double d) { return amplitude * std::exp(-d / deltaStar); }, 22);
     const ExponentialFit fit = fitMaxSizeExponential(bins, 0.0, 1.0);
     EXPECT_NEAR(fit.deltaStar, deltaStar, 0.01 * deltaStar);
     EXPECT_NEAR(fit.amplitude, amplitude, 0.02 * amplitude);
@@ -193,10 +201,12 @@ TEST(AvalancheCatalogue, RejectsBadInput) {
     AvalancheCatalogue c;
     const std::vector<double> sigma{0.0, 1.0, 1.0, 2.0}, eps{0.0, 1.0, 2.0, 3.0};
     EXPECT_THROW(c.addSeries(sigma, eps), InputError);  // sigma not increasing
-    EXPECT_THROW(c.addSeries(std::vector<double>{0.0, 1.0, 2.0}, std::vector<double>{0.0, 1.0}), InputError);
+    EXPECT_THROW(c.addSeries(std::vector<double>{0.0, 1.0, 2.0}, std::vector<double>{0.0, 1.0}),
+                 InputError);
     EXPECT_THROW(c.binByDelta(std::vector<double>{0.5, 0.1}), InputError);
     EXPECT_THROW(AvalancheCatalogue({.madFactor = -1.0}), InputError);
-    EXPECT_THROW(fitExponential(std::vector<double>{0.1, 0.2}, std::vector<double>{1.0, 2.0}), InputError);
+    EXPECT_THROW(fitExponential(std::vector<double>{0.1, 0.2}, std::vector<double>{1.0, 2.0}),
+                 InputError);
 }
 
 }  // namespace

@@ -56,7 +56,8 @@ double tangentialElasticEnergy(const Engine& engine) {
 
 double totalEnergy(const Engine& engine) {
     const Observables o = engine.observe();
-    return o.ekin + o.erot + normalElasticEnergy(engine.particles(), engine.box(), engine.settings().contact.kn) +
+    return o.ekin + o.erot +
+           normalElasticEnergy(engine.particles(), engine.box(), engine.settings().contact.kn) +
            tangentialElasticEnergy(engine);
 }
 
@@ -85,8 +86,8 @@ TEST(Conservation, LinearMomentumIsConservedToRoundOffWithoutGlobalDrag) {
         EXPECT_LT(worst, 1e-12 * m0.magnitude) << describe(EffectSet{e});
         EXPECT_GT(engine.stepCount(), 9999);
         EXPECT_GT(engine.observe().contacts, 10.0) << describe(EffectSet{e});
-        std::cout << describe(EffectSet{e}) << ": |dP| " << worst << " of " << m0.magnitude << " -> "
-                  << m1.magnitude << "\n";
+        std::cout << describe(EffectSet{e}) << ": |dP| " << worst << " of " << m0.magnitude
+                  << " -> " << m1.magnitude << "\n";
     }
 }
 
@@ -124,8 +125,8 @@ TEST(Conservation, EnergyIsBoundedWithoutDampingOverALongRun) {
     EXPECT_LT(std::fabs(last - first) / e0, 2e-2);
     EXPECT_GT(engine.observe().contacts, 20.0);  // it stayed a system of colliding disks
     EXPECT_GT(engine.observe().ekin, 0.1 * e0);
-    std::cout << "E0 " << e0 << ", max |E-E0|/E0 " << worst << ", drift " << (last - first) / e0 << ", builds "
-              << engine.listBuilds() << "\n";
+    std::cout << "E0 " << e0 << ", max |E-E0|/E0 " << worst << ", drift " << (last - first) / e0
+              << ", builds " << engine.listBuilds() << "\n";
 }
 
 // Friction without damping: the tangential spring stores energy (0.5 k_t |h|^2, included)
@@ -134,8 +135,9 @@ TEST(Conservation, EnergyIsBoundedWithoutDampingOverALongRun) {
 // more than 1e-3 of its value (the integrator's fluctuation over 50 steps is ~1e-4; none
 // was seen), never above E(0), and falls clearly once contacts slide.
 TEST(Conservation, EnergyOnlyDecreasesWithUndampedFriction) {
-    for (const std::uint32_t e : {std::uint32_t{kFriction | kRotation},
-                                  std::uint32_t{kFriction | kRotation | kTotalCoulomb | kProjectedHistory}}) {
+    for (const std::uint32_t e :
+         {std::uint32_t{kFriction | kRotation},
+          std::uint32_t{kFriction | kRotation | kTotalCoulomb | kProjectedHistory}}) {
         auto scene = testing::randomScene(200, 0.8, 5, 0.1, 0.2);
         auto s = testing::settingsFor(e, 0.05);
         s.contact.mu = 0.3;
@@ -156,7 +158,8 @@ TEST(Conservation, EnergyOnlyDecreasesWithUndampedFriction) {
         EXPECT_LT(e1, 0.9 * e0) << describe(EffectSet{e});
         EXPECT_GT(sliding, 0.0) << describe(EffectSet{e});
         std::cout << describe(EffectSet{e}) << ": E0 " << e0 << ", max rise " << (highest - e0) / e0
-                  << ", largest relative rise between samples " << rise << ", end " << e1 / e0 << "\n";
+                  << ", largest relative rise between samples " << rise << ", end " << e1 / e0
+                  << "\n";
     }
 }
 

@@ -19,12 +19,12 @@ struct Collision {
 
 // Two equal small disks (m = 1, R = 0.5) approach along x with relative normal speed
 // vn and relative tangential contact speed vt; returns what the collision did.
-Collision collide(std::uint32_t effects, double vn, double vt, double kt, double mu,
-                  double gammaN, double inertiaFactor, double dt = 1e-3) {
+Collision collide(std::uint32_t effects, double vn, double vt, double kt, double mu, double gammaN,
+                  double inertiaFactor, double dt = 1e-3) {
     const double gap = 0.01 * vn;
-    auto store = testing::makeStore({{10.0, 10.0, 0.5, 0.5 * vn, 0.5 * vt},
-                                     {11.0 + gap, 10.0, 0.5, -0.5 * vn, -0.5 * vt}},
-                                    4.0 / std::numbers::pi, inertiaFactor);
+    auto store = testing::makeStore(
+        {{10.0, 10.0, 0.5, 0.5 * vn, 0.5 * vt}, {11.0 + gap, 10.0, 0.5, -0.5 * vn, -0.5 * vt}},
+        4.0 / std::numbers::pi, inertiaFactor);
     auto s = testing::settingsFor(effects, dt);
     s.contact.kt = kt;
     s.contact.mu = mu;
@@ -139,9 +139,8 @@ void expectCoulombCap(Kernel&& kernel, std::uint32_t effects) {
 
 TEST(ContactLaw, CoulombCapHoldsTheSlidingForceAtMuFn) {
     auto reference = [](EffectSet e, const ContactParams& cp, const PairInputs& in,
-                        const PairOutputs& out, PairBlockSums& s) {
-        pairForcesReference(e, cp, in, out, 0, 1, true, s);
-    };
+                        const PairOutputs& out,
+                        PairBlockSums& s) { pairForcesReference(e, cp, in, out, 0, 1, true, s); };
     expectCoulombCap(reference, kFriction | kRotation);
     expectCoulombCap(reference, kFriction | kRotation | kProjectedHistory | kTotalCoulomb);
     auto simdSeed = [](EffectSet, const ContactParams& cp, const PairInputs& in,

@@ -1,5 +1,3 @@
-#include "protocols/analysis/DamageModulus.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,6 +5,7 @@
 #include <random>
 
 #include "core/Error.hpp"
+#include "protocols/analysis/DamageModulus.hpp"
 
 namespace grains {
 namespace {
@@ -18,14 +17,15 @@ constexpr double pi = std::numbers::pi;
 // would be the elliptical loop of storage modulus g.
 struct Loop {
     std::vector<double> stress, strain;
-    Loop(double sigma0, double ds, double g, double phi, int cycles, int perCycle, double noise = 0.0,
-         std::uint64_t seed = 1) {
+    Loop(double sigma0, double ds, double g, double phi, int cycles, int perCycle,
+         double noise = 0.0, std::uint64_t seed = 1) {
         std::mt19937_64 rng(seed);
         std::normal_distribution<double> n(0.0, noise > 0.0 ? noise : 1.0);
         for (int k = 0; k < cycles * perCycle; ++k) {
             const double t = 2.0 * pi * k / perCycle;
             stress.push_back(sigma0 + ds * std::sin(t));
-            strain.push_back(0.01 + ds / (2.0 * g) * std::sin(t - phi) + (noise > 0.0 ? noise * n(rng) : 0.0));
+            strain.push_back(0.01 + ds / (2.0 * g) * std::sin(t - phi) +
+                             (noise > 0.0 ? noise * n(rng) : 0.0));
         }
     }
     OscillationRecord record(double level = std::nan("")) const { return {level, stress, strain}; }
@@ -56,7 +56,9 @@ TEST(DamageModulus, EllipticalLoopGivesStorageModulus) {
 // Only the last full cycle counts: a transient (creep) in the first cycles is ignored.
 TEST(DamageModulus, LastCycleIsUsed) {
     Loop loop(0.02, 1e-4, 37.0, 0.0, 4, 100);
-    for (std::size_t k = 0; k < 300; ++k) loop.strain[k] += 2e-6 * std::exp(-static_cast<double>(k) / 40.0) * static_cast<double>(k) / 40.0;
+    for (std::size_t k = 0; k < 300; ++k)
+        loop.strain[k] +=
+            2e-6 * std::exp(-static_cast<double>(k) / 40.0) * static_cast<double>(k) / 40.0;
     EXPECT_NEAR(loopModulus(loop.record(), 100).modulus, 37.0, 1e-3);
     EXPECT_GT(std::abs(loopModulus(loop.record(), 0).modulus - 37.0), 0.5);
     EXPECT_THROW(loopModulus(loop.record(), 1000), InputError);
@@ -71,9 +73,11 @@ TEST(DamageModulus, DamageCurveRecoversPlantedDegradation) {
     const std::vector<double> g0{30.0, 33.0, 36.0}, sigmaF{0.10, 0.11, 0.12};
     for (std::size_t s = 0; s < g0.size(); ++s) {
         std::vector<Loop> loops;
-        for (double f : fraction) loops.emplace_back(f * sigmaF[s], 1e-4, g0[s] * (1.0 - damage(f)), 0.0, 2, 100);
+        for (double f : fraction)
+            loops.emplace_back(f * sigmaF[s], 1e-4, g0[s] * (1.0 - damage(f)), 0.0, 2, 100);
         std::vector<OscillationRecord> records;
-        for (std::size_t l = loops.size(); l-- > 0;) records.push_back(loops[l].record());  // any order
+        for (std::size_t l = loops.size(); l-- > 0;)
+            records.push_back(loops[l].record());  // any order
         const std::vector<LoopModulus> moduli = dm.addSample(records, sigmaF[s]);
         ASSERT_EQ(moduli.size(), fraction.size());
         EXPECT_NEAR(moduli.front().level, 0.1 * sigmaF[s], 1e-12);
@@ -94,11 +98,14 @@ TEST(DamageModulus, DamageCurveRecoversPlantedDegradation) {
     }
 
     // g0Levels = 1: G_0 is the lowest level's G.
-    EXPECT_DOUBLE_EQ(DamageModulus::intactModulus(std::vector<LoopModulus>{{0.01, 40.0, 0.0, 1.0, 10}}, 1), 40.0);
+    EXPECT_DOUBLE_EQ(
+        DamageModulus::intactModulus(std::vector<LoopModulus>{{0.01, 40.0, 0.0, 1.0, 10}}, 1),
+        40.0);
     // Linear extrapolation to sigma = 0 through G(0.1) = 29, G(0.2) = 28.
-    EXPECT_NEAR(DamageModulus::intactModulus(
-                    std::vector<LoopModulus>{{0.1, 29.0, 0.0, 1.0, 10}, {0.2, 28.0, 0.0, 1.0, 10}}, 3),
-                30.0, 1e-12);
+    EXPECT_NEAR(
+        DamageModulus::intactModulus(
+            std::vector<LoopModulus>{{0.1, 29.0, 0.0, 1.0, 10}, {0.2, 28.0, 0.0, 1.0, 10}}, 3),
+        30.0, 1e-12);
 }
 
 TEST(DamageModulus, RejectsBadInput) {

@@ -27,7 +27,8 @@ struct RunResult {
 // contacts persist), with random velocities and spins, light pair and global drag, and
 // the seed's contact parameters (dt = 0.05); 500 steps.
 
-RunResult run(std::uint32_t effects, int threads, std::int64_t sortEvery, std::int64_t steps = kSteps) {
+RunResult run(std::uint32_t effects, int threads, std::int64_t sortEvery,
+              std::int64_t steps = kSteps) {
     auto scene = testing::randomScene(1600, 0.9, 42, 0.05, 0.1);
     auto s = testing::settingsFor(effects, 0.05);
     s.contact.gammaN = 0.1;
@@ -46,27 +47,62 @@ bool sameBits(const V& a, const V& b) {
            (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0);
 }
 
-bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool sameBits(double a, double b) {
+    return std::memcmp(&a, &b, sizeof a) == 0;
+}
 
 void expectIdentical(const RunResult& a, const RunResult& b, const std::string& what) {
     const ParticleStore &p = a.particles, &q = b.particles;
-#define GRAINS_SAME(field) EXPECT_TRUE(sameBits(p.field, q.field)) << what << ": particle array " #field;
-    GRAINS_SAME(x) GRAINS_SAME(y) GRAINS_SAME(vx) GRAINS_SAME(vy) GRAINS_SAME(omega)
-    GRAINS_SAME(fx) GRAINS_SAME(fy) GRAINS_SAME(torque) GRAINS_SAME(radius) GRAINS_SAME(mass)
-    GRAINS_SAME(invMass) GRAINS_SAME(invInertia) GRAINS_SAME(xBuild) GRAINS_SAME(yBuild)
-    GRAINS_SAME(imageX) GRAINS_SAME(imageY) GRAINS_SAME(id) GRAINS_SAME(type)
+#define GRAINS_SAME(field) \
+    EXPECT_TRUE(sameBits(p.field, q.field)) << what << ": particle array " #field
+    GRAINS_SAME(x);
+    GRAINS_SAME(y);
+    GRAINS_SAME(vx);
+    GRAINS_SAME(vy);
+    GRAINS_SAME(omega);
+    GRAINS_SAME(fx);
+    GRAINS_SAME(fy);
+    GRAINS_SAME(torque);
+    GRAINS_SAME(radius);
+    GRAINS_SAME(mass);
+    GRAINS_SAME(invMass);
+    GRAINS_SAME(invInertia);
+    GRAINS_SAME(xBuild);
+    GRAINS_SAME(yBuild);
+    GRAINS_SAME(imageX);
+    GRAINS_SAME(imageY);
+    GRAINS_SAME(id);
+    GRAINS_SAME(type);
 #undef GRAINS_SAME
     const VerletList &l = a.list, &m = b.list;
-#define GRAINS_SAME(field) EXPECT_TRUE(sameBits(l.field, m.field)) << what << ": list array " #field;
-    GRAINS_SAME(rowStart) GRAINS_SAME(pairI) GRAINS_SAME(pairJ) GRAINS_SAME(colStart)
-    GRAINS_SAME(colPair) GRAINS_SAME(history0) GRAINS_SAME(history1)
+#define GRAINS_SAME(field) EXPECT_TRUE(sameBits(l.field, m.field)) << what << ": list array " #field
+    GRAINS_SAME(rowStart);
+    GRAINS_SAME(pairI);
+    GRAINS_SAME(pairJ);
+    GRAINS_SAME(colStart);
+    GRAINS_SAME(colPair);
+    GRAINS_SAME(history0);
+    GRAINS_SAME(history1);
 #undef GRAINS_SAME
     const Observables &o = a.obs, &r = b.obs;
     EXPECT_EQ(o.step, r.step) << what;
-#define GRAINS_SAME(field) EXPECT_TRUE(sameBits(o.field, r.field)) << what << ": observable " #field << " " << o.field << " vs " << r.field;
-    GRAINS_SAME(time) GRAINS_SAME(lx) GRAINS_SAME(ly) GRAINS_SAME(sxx) GRAINS_SAME(syy)
-    GRAINS_SAME(sxy) GRAINS_SAME(kxx) GRAINS_SAME(kyy) GRAINS_SAME(kxy) GRAINS_SAME(ekin)
-    GRAINS_SAME(erot) GRAINS_SAME(contacts) GRAINS_SAME(sliding) GRAINS_SAME(meanOverlap)
+#define GRAINS_SAME(field)                  \
+    EXPECT_TRUE(sameBits(o.field, r.field)) \
+        << what << ": observable " #field << " " << o.field << " vs " << r.field
+    GRAINS_SAME(time);
+    GRAINS_SAME(lx);
+    GRAINS_SAME(ly);
+    GRAINS_SAME(sxx);
+    GRAINS_SAME(syy);
+    GRAINS_SAME(sxy);
+    GRAINS_SAME(kxx);
+    GRAINS_SAME(kyy);
+    GRAINS_SAME(kxy);
+    GRAINS_SAME(ekin);
+    GRAINS_SAME(erot);
+    GRAINS_SAME(contacts);
+    GRAINS_SAME(sliding);
+    GRAINS_SAME(meanOverlap);
 #undef GRAINS_SAME
     EXPECT_EQ(a.builds, b.builds) << what;
 }
@@ -95,9 +131,11 @@ TEST(Determinism, OneAndTwoThreadsGiveIdenticalBits) {
         ++team;
     }
     ASSERT_EQ(team, 2) << "OpenMP does not give 2 threads here: the comparison would be vacuous";
-    for (const Case c : {Case{kFriction | kRotation | kNormalDrag | kTangentialDrag | kGlobalDrag, 0},
-                         Case{kFriction | kRotation | kGlobalDrag | kTotalCoulomb | kProjectedHistory, 50}}) {
-        const std::string what = describe(EffectSet{c.effects}) + ", sortEvery " + std::to_string(c.sortEvery);
+    for (const Case c :
+         {Case{kFriction | kRotation | kNormalDrag | kTangentialDrag | kGlobalDrag, 0},
+          Case{kFriction | kRotation | kGlobalDrag | kTotalCoulomb | kProjectedHistory, 50}}) {
+        const std::string what =
+            describe(EffectSet{c.effects}) + ", sortEvery " + std::to_string(c.sortEvery);
         const RunResult one = run(c.effects, 1, c.sortEvery), two = run(c.effects, 2, c.sortEvery);
         expectBusy(one);
         expectIdentical(one, two, what);
@@ -111,7 +149,8 @@ TEST(Determinism, ReSortedRunIsReproducible) {
     expectIdentical(a, b, "sorted, twice");
     // Re-sorting did happen: slots no longer hold particles in id order.
     int moved = 0;
-    for (std::size_t s = 0; s < a.particles.size(); ++s) moved += a.particles.id[s] != static_cast<std::int32_t>(s);
+    for (std::size_t s = 0; s < a.particles.size(); ++s)
+        moved += a.particles.id[s] != static_cast<std::int32_t>(s);
     EXPECT_GT(moved, 1000);
 }
 
@@ -121,8 +160,9 @@ TEST(Determinism, ReSortedRunIsReproducible) {
 // history and stress to the same relative order. A lost or mis-signed history on
 // relabelling would change forces by O(k_t xi) ~ 1e-2 and positions by far more.
 TEST(Determinism, ReSortingChangesResultsByRoundOffOnly) {
-    for (const std::uint32_t e : {std::uint32_t{kFriction | kRotation | kNormalDrag | kTangentialDrag | kGlobalDrag},
-                                  std::uint32_t{kFriction | kRotation | kGlobalDrag | kTotalCoulomb | kProjectedHistory}}) {
+    for (const std::uint32_t e :
+         {std::uint32_t{kFriction | kRotation | kNormalDrag | kTangentialDrag | kGlobalDrag},
+          std::uint32_t{kFriction | kRotation | kGlobalDrag | kTotalCoulomb | kProjectedHistory}}) {
         const std::string what = describe(EffectSet{e});
         const RunResult plain = run(e, 1, 0), sorted = run(e, 1, 50);
         const ParticleStore &p = plain.particles, &q = sorted.particles;
@@ -131,8 +171,9 @@ TEST(Determinism, ReSortingChangesResultsByRoundOffOnly) {
         for (std::size_t i = 0; i < p.size(); ++i) {
             ASSERT_EQ(p.id[i], static_cast<std::int32_t>(i));
             const auto s = static_cast<std::size_t>(slot[i]);
-            maxPos = std::max({maxPos, std::fabs(p.unwrappedX(i, plain.obs.lx) - q.unwrappedX(s, sorted.obs.lx)),
-                               std::fabs(p.unwrappedY(i, plain.obs.ly) - q.unwrappedY(s, sorted.obs.ly))});
+            maxPos = std::max(
+                {maxPos, std::fabs(p.unwrappedX(i, plain.obs.lx) - q.unwrappedX(s, sorted.obs.lx)),
+                 std::fabs(p.unwrappedY(i, plain.obs.ly) - q.unwrappedY(s, sorted.obs.ly))});
             maxVel = std::max({maxVel, std::fabs(p.vx[i] - q.vx[s]), std::fabs(p.vy[i] - q.vy[s])});
             maxOmega = std::max(maxOmega, std::fabs(p.omega[i] - q.omega[s]));
         }
@@ -144,7 +185,8 @@ TEST(Determinism, ReSortingChangesResultsByRoundOffOnly) {
         EXPECT_NEAR(plain.obs.sxy, sorted.obs.sxy, 1e-9 * std::fabs(plain.obs.sxx)) << what;
         EXPECT_EQ(plain.obs.contacts, sorted.obs.contacts) << what;
         EXPECT_NEAR(plain.obs.ekin, sorted.obs.ekin, 1e-9 * plain.obs.ekin) << what;
-        std::cout << what << ": max |dx| " << maxPos << ", |dv| " << maxVel << ", |dw| " << maxOmega << "\n";
+        std::cout << what << ": max |dx| " << maxPos << ", |dv| " << maxVel << ", |dw| " << maxOmega
+                  << "\n";
     }
 }
 

@@ -16,7 +16,8 @@ struct Disk {
     double x, y, r, vx = 0, vy = 0, omega = 0;
 };
 
-inline ParticleStore makeStore(const std::vector<Disk>& disks, double density = 4.0 / 3.14159265358979323846,
+inline ParticleStore makeStore(const std::vector<Disk>& disks,
+                               double density = 4.0 / 3.14159265358979323846,
                                double inertiaFactor = 1.0) {
     ParticleStore p;
     p.resize(disks.size());

@@ -33,10 +33,11 @@ record_every = 100
 )";
 
 class EnsembleRun : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
-        dir_ = fs::temp_directory_path() / ("grains-ensemble-" + std::to_string(::getpid()) + "-" +
-                                            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+        dir_ = fs::temp_directory_path() /
+               ("grains-ensemble-" + std::to_string(::getpid()) + "-" +
+                ::testing::UnitTest::GetInstance()->current_test_info()->name());
         fs::remove_all(dir_);
         fs::create_directories(dir_);
         std::ofstream(dir_ / "scene.toml") << kScene;
@@ -62,9 +63,10 @@ TEST_F(EnsembleRun, ResumeAfterKillMinusNineGivesTheSameFile) {
     const fs::path parts = dir_ / "killed.h5.parts";
     for (int kill = 0; kill < 2; ++kill) {
         const std::string flags = kill == 0 ? "" : " --resume";
-        const std::string cmd = "cd '" + dir_.string() + "' && (" + GRAINS_BINARY +
-                                " run scene.toml --samples 4 --threads 2 --out killed.h5 --no-progress" + flags +
-                                " > killed.log 2>&1 & echo $! > pid)";
+        const std::string cmd =
+            "cd '" + dir_.string() + "' && (" + GRAINS_BINARY +
+            " run scene.toml --samples 4 --threads 2 --out killed.h5 --no-progress" + flags +
+            " > killed.log 2>&1 & echo $! > pid)";
         ASSERT_EQ(std::system(cmd.c_str()), 0);
         std::this_thread::sleep_for(std::chrono::milliseconds(200));
         pid_t pid = 0;
@@ -84,10 +86,13 @@ TEST_F(EnsembleRun, ResumeAfterKillMinusNineGivesTheSameFile) {
         std::this_thread::sleep_for(std::chrono::milliseconds(200));
         ASSERT_FALSE(fs::exists(dir_ / "killed.h5")) << "the run was not interrupted in time";
     }
-    ASSERT_EQ(grains("run scene.toml --samples 4 --threads 2 --out killed.h5 --resume"), 0) << log();
+    ASSERT_EQ(grains("run scene.toml --samples 4 --threads 2 --out killed.h5 --resume"), 0)
+        << log();
     EXPECT_NE(log().find("resuming"), std::string::npos) << log();
     EXPECT_FALSE(fs::exists(parts));
-    EXPECT_EQ(testing::resultDifferences((dir_ / "straight.h5").string(), (dir_ / "killed.h5").string()), "");
+    EXPECT_EQ(
+        testing::resultDifferences((dir_ / "straight.h5").string(), (dir_ / "killed.h5").string()),
+        "");
 }
 
 TEST_F(EnsembleRun, ShardsMergeIntoTheSingleRunResult) {
@@ -95,10 +100,13 @@ TEST_F(EnsembleRun, ShardsMergeIntoTheSingleRunResult) {
     ASSERT_EQ(grains("run scene.toml --samples 3 --threads 1 --out s0.h5 --shard 0/2"), 0) << log();
     ASSERT_EQ(grains("run scene.toml --samples 3 --threads 1 --out s1.h5 --shard 1/2"), 0) << log();
     ASSERT_EQ(grains("merge merged.h5 s1.h5 s0.h5"), 0) << log();
-    EXPECT_EQ(testing::resultDifferences((dir_ / "all.h5").string(), (dir_ / "merged.h5").string()), "");
+    EXPECT_EQ(testing::resultDifferences((dir_ / "all.h5").string(), (dir_ / "merged.h5").string()),
+              "");
     // Samples in parallel (2 workers) and in sequence give the same results.
     ASSERT_EQ(grains("run scene.toml --samples 3 --threads 2 --out parallel.h5"), 0) << log();
-    EXPECT_EQ(testing::resultDifferences((dir_ / "all.h5").string(), (dir_ / "parallel.h5").string()), "");
+    EXPECT_EQ(
+        testing::resultDifferences((dir_ / "all.h5").string(), (dir_ / "parallel.h5").string()),
+        "");
 }
 
 TEST_F(EnsembleRun, RefusesToClobberAndExplainsResume) {

@@ -1,5 +1,3 @@
-#include "core/io/Hdf5File.hpp"
-
 #include <gtest/gtest.h>
 #include <hdf5.h>
 #include <unistd.h>
@@ -14,6 +12,7 @@
 #include <vector>
 
 #include "core/Error.hpp"
+#include "core/io/Hdf5File.hpp"
 
 #if defined(__SANITIZE_ADDRESS__)
 #include <sanitizer/lsan_interface.h>
@@ -27,18 +26,18 @@ namespace {
 
 // A fresh folder per test and process (ctest runs the tests as parallel processes).
 class ScratchDir {
-public:
+  public:
     ScratchDir() {
         const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
-        dir_ = fs::temp_directory_path() / ("grains_" + std::string(test->test_suite_name()) +
-                                            "_" + test->name() + "_" + std::to_string(::getpid()));
+        dir_ = fs::temp_directory_path() / ("grains_" + std::string(test->test_suite_name()) + "_" +
+                                            test->name() + "_" + std::to_string(::getpid()));
         fs::remove_all(dir_);
         fs::create_directories(dir_);
     }
     ~ScratchDir() { fs::remove_all(dir_); }
     std::string path(const std::string& name) const { return (dir_ / name).string(); }
 
-private:
+  private:
     fs::path dir_;
 };
 
@@ -252,7 +251,7 @@ TEST(Hdf5File, RoundTripsAttributesOnAnyObject) {
     EXPECT_FALSE(f.hasAttribute("/nowhere", "seed"));
     EXPECT_NE(inputErrorOf([&] { f.readDoubleAttribute("/g", "nope"); }).find("nope"),
               std::string::npos);
-    EXPECT_THROW(f.readDoubleAttribute("/g", "seed"), grains::InputError);   // int64, not double
+    EXPECT_THROW(f.readDoubleAttribute("/g", "seed"), grains::InputError);    // int64, not double
     EXPECT_THROW(f.readInt64Attribute("/g/data", "dt"), grains::InputError);  // double, not int
     EXPECT_THROW(f.readStringAttribute("/g", "seed"), grains::InputError);
 }
@@ -265,9 +264,9 @@ TEST(Hdf5File, ReadsFixedLengthStringAttributes) {
         std::lock_guard lock(Hdf5File::libraryMutex());
         hid_t f = H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT);
         hid_t space = H5Screate(H5S_SCALAR);
-        for (auto [name, pad] : {std::pair{"nullpad", H5T_STR_NULLPAD},
-                                 std::pair{"spacepad", H5T_STR_SPACEPAD},
-                                 std::pair{"nullterm", H5T_STR_NULLTERM}}) {
+        for (auto [name, pad] :
+             {std::pair{"nullpad", H5T_STR_NULLPAD}, std::pair{"spacepad", H5T_STR_SPACEPAD},
+              std::pair{"nullterm", H5T_STR_NULLTERM}}) {
             hid_t type = H5Tcopy(H5T_C_S1);
             H5Tset_size(type, 8);
             H5Tset_strpad(type, pad);
@@ -301,7 +300,7 @@ TEST(Hdf5File, WrongTypeOrShapeIsAnInputError) {
     EXPECT_NE(inputErrorOf([&] { f.readInt64Array("/d"); }).find("w.h5: /d"), std::string::npos);
     EXPECT_THROW(f.readUint8Array("/i"), grains::InputError);  // would clip 300
     EXPECT_THROW(f.readDoubleArray("/i"), grains::InputError);
-    EXPECT_THROW(f.readDoubleArray("/m"), grains::InputError);  // 2-D
+    EXPECT_THROW(f.readDoubleArray("/m"), grains::InputError);   // 2-D
     EXPECT_THROW(f.readDoubleMatrix("/d"), grains::InputError);  // 1-D
     EXPECT_THROW(f.readDoubleArray("/g"), grains::InputError);
     EXPECT_NE(inputErrorOf([&] { f.readDoubleArray("/missing"); }).find("/missing"),
@@ -312,8 +311,7 @@ TEST(Hdf5File, RefusesAFileThatIsNotHdf5) {
     ScratchDir scratch;
     std::string path = scratch.path("fake.h5");
     std::ofstream(path) << "this is not HDF5\n";
-    EXPECT_EQ(inputErrorOf([&] { Hdf5File f(path, Mode::ReadOnly); }),
-              path + ": not an HDF5 file");
+    EXPECT_EQ(inputErrorOf([&] { Hdf5File f(path, Mode::ReadOnly); }), path + ": not an HDF5 file");
     EXPECT_EQ(inputErrorOf([&] { Hdf5File f(path, Mode::ReadWrite); }),
               path + ": not an HDF5 file");
     EXPECT_EQ(inputErrorOf([&] { Hdf5File f(scratch.path("none.h5"), Mode::ReadOnly); }),
@@ -409,7 +407,7 @@ TEST(Hdf5File, ThreadsCanWriteAtOnce) {
 
 TEST(Hdf5File, WriteFailureIsARunError) {
     if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
-    // /dev/full fails every write with ENOSPC, like a full disk.
+        // /dev/full fails every write with ENOSPC, like a full disk.
 #if defined(__SANITIZE_ADDRESS__)
     // libhdf5 1.10 leaks a buffer when a create fails; empty its free lists first so that
     // the buffer is allocated, and ignored, inside this scope.

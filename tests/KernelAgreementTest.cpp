@@ -56,9 +56,9 @@ struct PairScene {
     double forceScale = 0, historyScale = 0;
 
     PairInputs inputs(std::size_t count) const {
-        return PairInputs{pairI.data(), pairJ.data(), count, p.x.data(), p.y.data(),
-                          p.vx.data(), p.vy.data(), p.omega.data(), p.radius.data(),
-                          p.mass.data(), box.lx, box.ly};
+        return PairInputs{pairI.data(),    pairJ.data(),  count,       p.x.data(),
+                          p.y.data(),      p.vx.data(),   p.vy.data(), p.omega.data(),
+                          p.radius.data(), p.mass.data(), box.lx,      box.ly};
     }
     std::size_t pairs() const { return pairI.size(); }
 };
@@ -100,7 +100,8 @@ const PairScene& scene() {
         // The list already holds (0, n) (coincident); check it is there.
         bool coincident = false;
         for (std::size_t k = 0; k < sc.pairs(); ++k)
-            coincident = coincident || (sc.pairI[k] == 0 && sc.pairJ[k] == static_cast<std::int32_t>(n));
+            coincident =
+                coincident || (sc.pairI[k] == 0 && sc.pairJ[k] == static_cast<std::int32_t>(n));
         if (!coincident) throw std::logic_error("coincident pair not listed");
 
         // Histories: touching pairs get a magnitude at a chosen multiple of the seed cap
@@ -112,13 +113,15 @@ const PairScene& scene() {
         sc.h0.resize(sc.pairs());
         sc.h1.resize(sc.pairs());
         for (std::size_t k = 0; k < sc.pairs(); ++k) {
-            const auto i = static_cast<std::size_t>(sc.pairI[k]), j = static_cast<std::size_t>(sc.pairJ[k]);
+            const auto i = static_cast<std::size_t>(sc.pairI[k]),
+                       j = static_cast<std::size_t>(sc.pairJ[k]);
             const double dx = Box::minimumImage(sc.p.x[i] - sc.p.x[j], sc.box.lx);
             const double dy = Box::minimumImage(sc.p.y[i] - sc.p.y[j], sc.box.ly);
             const double delta = sc.p.radius[i] + sc.p.radius[j] - std::sqrt(dx * dx + dy * dy);
             const double angle = 2.0 * std::numbers::pi * rng.uniform();
             if (delta > 0) {
-                const double mag = factors[k % std::size(factors)] * sc.cp.mu * sc.cp.kn * delta / sc.cp.kt;
+                const double mag =
+                    factors[k % std::size(factors)] * sc.cp.mu * sc.cp.kn * delta / sc.cp.kt;
                 sc.h0[k] = mag * std::cos(angle);
                 sc.h1[k] = mag * std::sin(angle);
                 // The scalar kind reads h0 alone: give it the full magnitude, either sign.
@@ -143,8 +146,14 @@ struct PairResult {
     std::vector<double> fx, fy, tq, h0, h1;
     PairBlockSums sums;
     explicit PairResult(const PairScene& s, double sentinel = 0.0)
-        : fx(s.pairs(), sentinel), fy(s.pairs(), sentinel), tq(s.pairs(), sentinel), h0(s.h0), h1(s.h1) {}
-    PairOutputs outputs() { return PairOutputs{fx.data(), fy.data(), tq.data(), h0.data(), h1.data()}; }
+        : fx(s.pairs(), sentinel),
+          fy(s.pairs(), sentinel),
+          tq(s.pairs(), sentinel),
+          h0(s.h0),
+          h1(s.h1) {}
+    PairOutputs outputs() {
+        return PairOutputs{fx.data(), fy.data(), tq.data(), h0.data(), h1.data()};
+    }
 };
 
 std::string setName(const ::testing::TestParamInfo<std::uint32_t>& info) {
@@ -159,7 +168,8 @@ void expectAgreement(EffectSet e, const PairScene& s, const PairResult& simd, co
     int failures = 0;
     double sxx = 0, syy = 0, sxy = 0, sov = 0;
     for (std::size_t k = begin; k < end && failures < 10; ++k) {
-        const auto i = static_cast<std::size_t>(s.pairI[k]), j = static_cast<std::size_t>(s.pairJ[k]);
+        const auto i = static_cast<std::size_t>(s.pairI[k]),
+                   j = static_cast<std::size_t>(s.pairJ[k]);
         const double dx = Box::minimumImage(s.p.x[i] - s.p.x[j], s.box.lx);
         const double dy = Box::minimumImage(s.p.y[i] - s.p.y[j], s.box.ly);
         const double delta = s.p.radius[i] + s.p.radius[j] - std::sqrt(dx * dx + dy * dy);
@@ -167,28 +177,33 @@ void expectAgreement(EffectSet e, const PairScene& s, const PairResult& simd, co
         syy += std::fabs(dy * ref.fy[k]);
         sxy += std::fabs(dx * ref.fy[k]);
         if (delta > 0) sov += delta;
-        bool ok = close(simd.fx[k], ref.fx[k], s.forceScale) && close(simd.fy[k], ref.fy[k], s.forceScale);
+        bool ok = close(simd.fx[k], ref.fx[k], s.forceScale) &&
+                  close(simd.fy[k], ref.fy[k], s.forceScale);
         if (e.tangential()) ok = ok && close(simd.tq[k], ref.tq[k], s.forceScale);
         if (e.has(kFriction)) {
             ok = ok && close(simd.h0[k], ref.h0[k], s.historyScale);
             if (e.has(kProjectedHistory)) ok = ok && close(simd.h1[k], ref.h1[k], s.historyScale);
         }
         if (delta <= 0) {  // not touching: both write exact zeros (force, torque, history)
-            ok = ok && simd.fx[k] == 0.0 && ref.fx[k] == 0.0 && simd.fy[k] == 0.0 && ref.fy[k] == 0.0;
+            ok = ok && simd.fx[k] == 0.0 && ref.fx[k] == 0.0 && simd.fy[k] == 0.0 &&
+                 ref.fy[k] == 0.0;
             if (e.has(kFriction)) ok = ok && simd.h0[k] == 0.0 && ref.h0[k] == 0.0;
         }
         if (!ok) {
             ++failures;
             ADD_FAILURE() << what << ": pair " << k << " (" << i << ", " << j << ") delta " << delta
-                          << "\n  fx " << simd.fx[k] << " vs " << ref.fx[k] << "\n  fy " << simd.fy[k]
-                          << " vs " << ref.fy[k] << "\n  tq " << simd.tq[k] << " vs " << ref.tq[k]
-                          << "\n  h0 " << simd.h0[k] << " vs " << ref.h0[k] << "\n  h1 " << simd.h1[k]
-                          << " vs " << ref.h1[k];
+                          << "\n  fx " << simd.fx[k] << " vs " << ref.fx[k] << "\n  fy "
+                          << simd.fy[k] << " vs " << ref.fy[k] << "\n  tq " << simd.tq[k] << " vs "
+                          << ref.tq[k] << "\n  h0 " << simd.h0[k] << " vs " << ref.h0[k]
+                          << "\n  h1 " << simd.h1[k] << " vs " << ref.h1[k];
         }
     }
-    EXPECT_TRUE(close(simd.sums.wxx, ref.sums.wxx, sxx)) << what << ": wxx " << simd.sums.wxx << " vs " << ref.sums.wxx;
-    EXPECT_TRUE(close(simd.sums.wyy, ref.sums.wyy, syy)) << what << ": wyy " << simd.sums.wyy << " vs " << ref.sums.wyy;
-    EXPECT_TRUE(close(simd.sums.wxy, ref.sums.wxy, sxy)) << what << ": wxy " << simd.sums.wxy << " vs " << ref.sums.wxy;
+    EXPECT_TRUE(close(simd.sums.wxx, ref.sums.wxx, sxx))
+        << what << ": wxx " << simd.sums.wxx << " vs " << ref.sums.wxx;
+    EXPECT_TRUE(close(simd.sums.wyy, ref.sums.wyy, syy))
+        << what << ": wyy " << simd.sums.wyy << " vs " << ref.sums.wyy;
+    EXPECT_TRUE(close(simd.sums.wxy, ref.sums.wxy, sxy))
+        << what << ": wxy " << simd.sums.wxy << " vs " << ref.sums.wxy;
     EXPECT_TRUE(close(simd.sums.overlap, ref.sums.overlap, sov)) << what << ": overlap";
     EXPECT_EQ(simd.sums.contacts, ref.sums.contacts) << what;
     EXPECT_EQ(simd.sums.sliding, ref.sums.sliding) << what;
@@ -210,7 +225,8 @@ TEST_P(EffectSetKernel, SimdMatchesReferencePerPairAndPerBlock) {
             simd(s.cp, in, a.outputs(), begin, end, update, a.sums);
             pairForcesReference(e, s.cp, in, b.outputs(), begin, end, update, b.sums);
         }
-        expectAgreement(e, s, a, b, 0, s.pairs(), update ? "updating history" : "set-up evaluation");
+        expectAgreement(e, s, a, b, 0, s.pairs(),
+                        update ? "updating history" : "set-up evaluation");
         EXPECT_GT(b.sums.contacts, 500.0);
         if (e.has(kFriction)) {  // the histories straddle the cap
             EXPECT_GT(b.sums.sliding, 0.1 * b.sums.contacts);
@@ -228,7 +244,8 @@ TEST_P(EffectSetKernel, SimdEqualsFullReferenceWithAbsentEffectsZeroed) {
     const EffectSet e{GetParam()};
     const PairScene& base = scene();
     PairScene s = base;
-    const std::uint32_t full = e.bits | kNormalDrag | kTangentialDrag | kRotation | kFriction | kGlobalDrag;
+    const std::uint32_t full =
+        e.bits | kNormalDrag | kTangentialDrag | kRotation | kFriction | kGlobalDrag;
     if (!e.has(kNormalDrag)) s.cp.gammaN = 0.0;
     if (!e.has(kTangentialDrag)) s.cp.gammaT = 0.0;
     if (!e.has(kRotation)) std::fill(s.p.omega.begin(), s.p.omega.end(), 0.0);
@@ -247,7 +264,8 @@ TEST_P(EffectSetKernel, SimdEqualsFullReferenceWithAbsentEffectsZeroed) {
         pairForcesReference(EffectSet{full}, base.cp, base.inputs(base.pairs()), c.outputs(), 0,
                             base.pairs(), true, c.sums);
         double maxDiff = 0;
-        for (std::size_t k = 0; k < s.pairs(); ++k) maxDiff = std::max(maxDiff, std::fabs(c.fx[k] - a.fx[k]));
+        for (std::size_t k = 0; k < s.pairs(); ++k)
+            maxDiff = std::max(maxDiff, std::fabs(c.fx[k] - a.fx[k]));
         EXPECT_GT(maxDiff, 1e-4 * base.forceScale);
     }
 }
@@ -269,32 +287,39 @@ TEST_P(EffectSetKernel, SimdHandlesTailsAndOffsets) {
     }
     const PairKernelFn simd = kernelsFor(e, true).pairForces;
     const double sentinel = -12345.0;
-    for (const std::size_t count : {std::size_t{1}, std::size_t{7}, std::size_t{9}, std::size_t{2049}}) {
+    for (const std::size_t count :
+         {std::size_t{1}, std::size_t{7}, std::size_t{9}, std::size_t{2049}}) {
         for (const std::size_t begin : {std::size_t{0}, std::size_t{3}, std::size_t{8}}) {
             const std::size_t end = begin + count;
             PairResult a(s, sentinel), b(s, sentinel);
             std::fill(a.h0.begin(), a.h0.end(), sentinel);
             std::fill(a.h1.begin(), a.h1.end(), sentinel);
-            std::copy(s.h0.begin() + static_cast<std::ptrdiff_t>(begin), s.h0.begin() + static_cast<std::ptrdiff_t>(end),
+            std::copy(s.h0.begin() + static_cast<std::ptrdiff_t>(begin),
+                      s.h0.begin() + static_cast<std::ptrdiff_t>(end),
                       a.h0.begin() + static_cast<std::ptrdiff_t>(begin));
-            std::copy(s.h1.begin() + static_cast<std::ptrdiff_t>(begin), s.h1.begin() + static_cast<std::ptrdiff_t>(end),
+            std::copy(s.h1.begin() + static_cast<std::ptrdiff_t>(begin),
+                      s.h1.begin() + static_cast<std::ptrdiff_t>(end),
                       a.h1.begin() + static_cast<std::ptrdiff_t>(begin));
             const auto in = s.inputs(s.pairs());
             simd(s.cp, in, a.outputs(), begin, end, true, a.sums);
             pairForcesReference(e, s.cp, in, b.outputs(), begin, end, true, b.sums);
-            const std::string what = "pairs [" + std::to_string(begin) + ", " + std::to_string(end) + ")";
+            const std::string what =
+                "pairs [" + std::to_string(begin) + ", " + std::to_string(end) + ")";
             expectAgreement(e, s, a, b, begin, end, what);
             for (std::size_t k = 0; k < s.pairs(); ++k) {
                 if (k >= begin && k < end) continue;
-                const bool untouched = a.fx[k] == sentinel && a.fy[k] == sentinel && a.tq[k] == sentinel &&
-                                       a.h0[k] == sentinel && a.h1[k] == sentinel;
-                ASSERT_TRUE(untouched) << what << ": pair " << k << " outside the range was written";
+                const bool untouched = a.fx[k] == sentinel && a.fy[k] == sentinel &&
+                                       a.tq[k] == sentinel && a.h0[k] == sentinel &&
+                                       a.h1[k] == sentinel;
+                ASSERT_TRUE(untouched)
+                    << what << ": pair " << k << " outside the range was written";
             }
         }
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(KernelAgreement, EffectSetKernel, ::testing::ValuesIn(kCanonicalSets), setName);
+INSTANTIATE_TEST_SUITE_P(KernelAgreement, EffectSetKernel, ::testing::ValuesIn(kCanonicalSets),
+                         setName);
 
 // k_t = 0 with friction on (the scene allows it: [effects] friction = true, kt = 0) under
 // LAMMPS's total cap with pair drag: a sliding contact rescales the history as
@@ -305,7 +330,8 @@ TEST(KernelAgreement, ZeroTangentialStiffnessUnderTheTotalCapStaysFiniteInBothKe
     PairScene s = scene();
     s.cp.kt = 0.0;
     for (const std::uint32_t bits : {std::uint32_t{kFriction | kTangentialDrag | kTotalCoulomb},
-                                     std::uint32_t{kFriction | kTangentialDrag | kRotation | kTotalCoulomb | kProjectedHistory}}) {
+                                     std::uint32_t{kFriction | kTangentialDrag | kRotation |
+                                                   kTotalCoulomb | kProjectedHistory}}) {
         const EffectSet e{bits};
         PairResult a(s), b(s);
         const auto in = s.inputs(s.pairs());
@@ -314,16 +340,20 @@ TEST(KernelAgreement, ZeroTangentialStiffnessUnderTheTotalCapStaysFiniteInBothKe
             kernelsFor(e, true).pairForces(s.cp, in, a.outputs(), 0, s.pairs(), true, a.sums);
             pairForcesReference(e, s.cp, in, b.outputs(), 0, s.pairs(), true, b.sums);
             ASSERT_GT(a.sums.sliding, 0.0);
-            EXPECT_EQ(a.sums.sliding, b.sums.sliding) << describe(e) << ", evaluation " << evaluation;
+            EXPECT_EQ(a.sums.sliding, b.sums.sliding)
+                << describe(e) << ", evaluation " << evaluation;
             int reported = 0;
             for (std::size_t k = 0; k < s.pairs() && reported < 3; ++k) {
-                const bool finite = std::isfinite(a.fx[k]) && std::isfinite(b.fx[k]) && std::isfinite(a.fy[k]) &&
-                                    std::isfinite(b.fy[k]) && std::isfinite(a.h0[k]) && std::isfinite(b.h0[k]);
-                const bool agree = close(a.fx[k], b.fx[k], s.forceScale) && close(a.fy[k], b.fy[k], s.forceScale);
+                const bool finite = std::isfinite(a.fx[k]) && std::isfinite(b.fx[k]) &&
+                                    std::isfinite(a.fy[k]) && std::isfinite(b.fy[k]) &&
+                                    std::isfinite(a.h0[k]) && std::isfinite(b.h0[k]);
+                const bool agree =
+                    close(a.fx[k], b.fx[k], s.forceScale) && close(a.fy[k], b.fy[k], s.forceScale);
                 if (!finite || !agree) {
                     ++reported;
-                    ADD_FAILURE() << describe(e) << ", evaluation " << evaluation << ", pair " << k << ": simd fx "
-                                  << a.fx[k] << " h0 " << a.h0[k] << ", reference fx " << b.fx[k] << " h0 " << b.h0[k];
+                    ADD_FAILURE() << describe(e) << ", evaluation " << evaluation << ", pair " << k
+                                  << ": simd fx " << a.fx[k] << " h0 " << a.h0[k]
+                                  << ", reference fx " << b.fx[k] << " h0 " << b.h0[k];
                 }
             }
         }
@@ -337,10 +367,12 @@ TEST(KernelAgreement, InstantiatedSetsAreExactlyTheCanonicalOnes) {
             canonical.push_back(b);
             EXPECT_NE(kernelsFor(EffectSet{b}, true).pairForces, nullptr) << describe(EffectSet{b});
         } else {
-            EXPECT_THROW(kernelsFor(EffectSet{b}, true), std::invalid_argument) << describe(EffectSet{b});
+            EXPECT_THROW(kernelsFor(EffectSet{b}, true), std::invalid_argument)
+                << describe(EffectSet{b});
         }
     }
-    EXPECT_EQ(canonical, std::vector<std::uint32_t>(std::begin(kCanonicalSets), std::end(kCanonicalSets)));
+    EXPECT_EQ(canonical,
+              std::vector<std::uint32_t>(std::begin(kCanonicalSets), std::end(kCanonicalSets)));
     EXPECT_EQ(canonical.size(), 76u);
     EXPECT_GE(simdWidth(), 1u);
 }

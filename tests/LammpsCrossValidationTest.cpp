@@ -29,7 +29,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool lammpsAvailable() { return std::system("command -v lmp > /dev/null 2>&1") == 0; }
+bool lammpsAvailable() {
+    return std::system("command -v lmp > /dev/null 2>&1") == 0;
+}
 
 struct ThermoRow {
     long step;
@@ -57,8 +59,8 @@ std::vector<ThermoRow> readThermo(const fs::path& log) {
 }
 
 fs::path runLammps(const std::string& deckArgs, const fs::path& dir, const std::string& log) {
-    const std::string cmd = "cd '" + dir.string() + "' && lmp -log " + log + " " + deckArgs +
-                            " > /dev/null 2>&1";
+    const std::string cmd =
+        "cd '" + dir.string() + "' && lmp -log " + log + " " + deckArgs + " > /dev/null 2>&1";
     EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
     return dir / log;
 }
@@ -66,13 +68,15 @@ fs::path runLammps(const std::string& deckArgs, const fs::path& dir, const std::
 TEST(LammpsCrossValidation, FrictionalRelaxationMatchesStepByStep) {
     if (!lammpsAvailable()) GTEST_SKIP() << "lmp (Debian package lammps) is not installed";
     const fs::path decks = fs::path(GRAINS_SOURCE_DIR) / "tests" / "lammps";
-    const fs::path dir = fs::temp_directory_path() / ("grains-lammps-" + std::to_string(::getpid()));
+    const fs::path dir =
+        fs::temp_directory_path() / ("grains-lammps-" + std::to_string(::getpid()));
     fs::create_directories(dir);
     runLammps("-var N 400 -var p0 0.01 -var seed 7 -in " + (decks / "prepare.in").string(), dir,
               "prepare.log");
-    const fs::path log = runLammps("-var data packed_400_7.data -var mu 0.3 -var T 0.01 -var vseed 99 -in " +
-                                       (decks / "relax.in").string(),
-                                   dir, "relax.log");
+    const fs::path log =
+        runLammps("-var data packed_400_7.data -var mu 0.3 -var T 0.01 -var vseed 99 -in " +
+                      (decks / "relax.in").string(),
+                  dir, "relax.log");
     const auto thermo = readThermo(log);
     ASSERT_EQ(thermo.size(), 41u) << "thermo table of " << log;
 
@@ -93,7 +97,8 @@ TEST(LammpsCrossValidation, FrictionalRelaxationMatchesStepByStep) {
             engine.step(row.step - engine.stepCount());
             const Observables o = engine.observe();
             const double scale = 0.5 * (std::fabs(row.pxx) + std::fabs(row.pyy));
-            const double d[3] = {std::fabs(o.sxx + row.pxx) / scale, std::fabs(o.syy + row.pyy) / scale,
+            const double d[3] = {std::fabs(o.sxx + row.pxx) / scale,
+                                 std::fabs(o.syy + row.pyy) / scale,
                                  std::fabs(o.sxy + row.pxy) / scale};
             for (int c = 0; c < 3; ++c) {
                 worst[c] = std::max(worst[c], d[c]);
@@ -101,9 +106,10 @@ TEST(LammpsCrossValidation, FrictionalRelaxationMatchesStepByStep) {
                                       << (simd ? " (simd)" : " (reference)");
             }
         }
-        std::printf("LAMMPS agreement over %ld steps (%s kernel): max |d sxx|, |d syy|, |d sxy| "
-                    "relative to the mean normal stress = %.3e %.3e %.3e\n",
-                    thermo.back().step, simd ? "simd" : "reference", worst[0], worst[1], worst[2]);
+        std::printf(
+            "LAMMPS agreement over %ld steps (%s kernel): max |d sxx|, |d syy|, |d sxy| "
+            "relative to the mean normal stress = %.3e %.3e %.3e\n",
+            thermo.back().step, simd ? "simd" : "reference", worst[0], worst[1], worst[2]);
     }
     fs::remove_all(dir);
 }

@@ -1,5 +1,3 @@
-#include "core/io/LammpsData.hpp"
-
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -13,6 +11,7 @@
 #include <vector>
 
 #include "core/Error.hpp"
+#include "core/io/LammpsData.hpp"
 
 namespace fs = std::filesystem;
 using grains::LammpsAtom;
@@ -24,18 +23,18 @@ const std::string kFixture = std::string(GRAINS_SOURCE_DIR) + "/tests/data/spun_
 
 // A fresh folder per test and process (ctest runs the tests as parallel processes).
 class ScratchDir {
-public:
+  public:
     ScratchDir() {
         const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
-        dir_ = fs::temp_directory_path() / ("grains_" + std::string(test->test_suite_name()) +
-                                            "_" + test->name() + "_" + std::to_string(::getpid()));
+        dir_ = fs::temp_directory_path() / ("grains_" + std::string(test->test_suite_name()) + "_" +
+                                            test->name() + "_" + std::to_string(::getpid()));
         fs::remove_all(dir_);
         fs::create_directories(dir_);
     }
     ~ScratchDir() { fs::remove_all(dir_); }
     std::string path(const std::string& name) const { return (dir_ / name).string(); }
 
-private:
+  private:
     fs::path dir_;
 };
 
@@ -77,7 +76,9 @@ std::string join(const std::vector<std::string>& lines) {
     return text;
 }
 
-void writeText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+void writeText(const std::string& path, const std::string& text) {
+    std::ofstream(path) << text;
+}
 
 // Replaces line `number` (1-based), or inserts before it when `insert`.
 std::vector<std::string> edited(std::size_t number, const std::string& line, bool insert = false) {
@@ -239,7 +240,12 @@ TEST(LammpsData, MalformedFilesNameTheLine) {
     };
     const std::vector<Case> cases = {
         {"truncated in Atoms", firstLines(13), 13, "file ends inside the Atoms section"},
-        {"truncated mid-line", [] { auto l = firstLines(14); l[13] = "2 2 1.4 1.36"; return l; }(),
+        {"truncated mid-line",
+         [] {
+             auto l = firstLines(14);
+             l[13] = "2 2 1.4 1.36";
+             return l;
+         }(),
          14, "4 columns, expected 7 or 10"},
         {"truncated in header", firstLines(5), 5, "header has no 'xlo xhi' line"},
         {"truncated before Atoms", firstLines(9), 9, "no Atoms section"},
@@ -247,17 +253,26 @@ TEST(LammpsData, MalformedFilesNameTheLine) {
         {"mixed column counts", edited(13, "1 1 1 1.9 1 1 0"), 13, "earlier lines have 10"},
         {"non-numeric field", edited(12, "3 1 abc 1.9 5 5 0 0 0 0"), 12,
          "column 3 (diameter) is not a number: 'abc'"},
-        {"non-numeric id", edited(12, "x3 1 1 1.9 5 5 0 0 0 0"), 12, "column 1 (id) is not an integer"},
-        {"non-integer image flag", edited(12, "3 1 1 1.9 5 5 0 0.5 0 0"), 12, "(ix) is not an integer"},
+        {"non-numeric id", edited(12, "x3 1 1 1.9 5 5 0 0 0 0"), 12,
+         "column 1 (id) is not an integer"},
+        {"non-integer image flag", edited(12, "3 1 1 1.9 5 5 0 0.5 0 0"), 12,
+         "(ix) is not an integer"},
         {"non-finite position", edited(12, "3 1 1 1.9 nan 5 0 0 0 0"), 12, "(x) is not finite"},
         {"duplicate id", edited(14, "1 2 1.4 1.36 3 3 0 0 0 0"), 14,
          "duplicate atom id 1 (first on line 13)"},
-        {"id outside 1..N", edited(14, "7 2 1.4 1.36 3 3 0 0 0 0"), 14, "atom id 7 is outside 1..3"},
+        {"id outside 1..N", edited(14, "7 2 1.4 1.36 3 3 0 0 0 0"), 14,
+         "atom id 7 is outside 1..3"},
         {"too few atoms", edited(3, "4 atoms"), 16, "ends after 3 lines of 4 (missing id 4)"},
-        {"too many atoms", [] { auto l = edited(3, "2 atoms"); l[11] = "2 1 1 1.9 5 5 0 0 0 0"; return l; }(),
+        {"too many atoms",
+         [] {
+             auto l = edited(3, "2 atoms");
+             l[11] = "2 1 1 1.9 5 5 0 0 0 0";
+             return l;
+         }(),
          14, "more Atoms lines than the 2 atoms"},
         {"unknown section", edited(16, "Velocitys"), 16, "unknown section 'Velocitys'"},
-        {"type out of range", edited(14, "2 3 1.4 1.36 3 3 0 0 0 0"), 14, "atom type 3 is outside 1..2"},
+        {"type out of range", edited(14, "2 3 1.4 1.36 3 3 0 0 0 0"), 14,
+         "atom type 3 is outside 1..2"},
         {"zero diameter", edited(12, "3 1 0 1.9 5 5 0 0 0 0"), 12, "diameter must be positive"},
         {"negative density", edited(12, "3 1 1 -1 5 5 0 0 0 0"), 12, "density must be positive"},
         {"far outside the box", edited(13, "1 1 1 1.9 1 -10.5 0 0 0 0"), 13,
@@ -268,15 +283,23 @@ TEST(LammpsData, MalformedFilesNameTheLine) {
         {"empty box", edited(6, "10 0 xlo xhi"), 6, "needs lo < hi"},
         {"duplicate header line", edited(5, "5 atoms", true), 5, "duplicate header line 'atoms'"},
         {"not atom_style sphere", edited(10, "Atoms # atomic"), 10, "atom_style atomic"},
-        {"second Atoms section", [] { auto l = smallFile(); l.insert(l.begin() + 15, {"Atoms", "", "1 1 1 1 1 1 0"}); return l; }(),
+        {"second Atoms section",
+         [] {
+             auto l = smallFile();
+             l.insert(l.begin() + 15, {"Atoms", "", "1 1 1 1 1 1 0"});
+             return l;
+         }(),
          16, "second Atoms section"},
-        {"velocity for an unknown id", edited(19, "9 -0.1 0.5 0 0 0 -0.25"), 19, "atom id 9, which is not in Atoms"},
+        {"velocity for an unknown id", edited(19, "9 -0.1 0.5 0 0 0 -0.25"), 19,
+         "atom id 9, which is not in Atoms"},
         {"duplicate velocity", edited(20, "1 1e-5 0 0 0 0 0"), 20,
          "duplicate velocity for atom id 1 (first on line 18)"},
-        {"velocity missing", firstLines(19), 19, "Velocities section after 2 lines of 3 (missing id 3)"},
+        {"velocity missing", firstLines(19), 19,
+         "Velocities section after 2 lines of 3 (missing id 3)"},
         {"velocity column count", edited(18, "1 0.1 0.2 0 0 0"), 18, "6 columns, expected 7"},
         {"velocity non-numeric", edited(18, "1 0.1 0.2 0 0 0 fast"), 18, "(wz) is not a number"},
-        {"velocities before atoms", [] {
+        {"velocities before atoms",
+         [] {
              auto l = smallFile();
              std::vector<std::string> v(l.begin() + 15, l.end());
              l.erase(l.begin() + 14, l.end());
@@ -302,7 +325,8 @@ TEST(LammpsData, MalformedFilesNameTheLine) {
 
 TEST(LammpsData, MissingOrEmptyFileIsAnInputError) {
     ScratchDir scratch;
-    EXPECT_EQ(inputErrorOf(scratch.path("none.data")), scratch.path("none.data") + ": no such file");
+    EXPECT_EQ(inputErrorOf(scratch.path("none.data")),
+              scratch.path("none.data") + ": no such file");
     writeText(scratch.path("empty.data"), "");
     EXPECT_NE(inputErrorOf(scratch.path("empty.data")).find("empty file"), std::string::npos);
 }

@@ -1,5 +1,3 @@
-#include "core/io/LammpsDump.hpp"
-
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -11,6 +9,7 @@
 #include <vector>
 
 #include "core/Error.hpp"
+#include "core/io/LammpsDump.hpp"
 
 namespace fs = std::filesystem;
 using grains::LammpsDump;
@@ -20,18 +19,18 @@ namespace {
 
 // A fresh folder per test and process (ctest runs the tests as parallel processes).
 class ScratchDir {
-public:
+  public:
     ScratchDir() {
         const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
-        dir_ = fs::temp_directory_path() / ("grains_" + std::string(test->test_suite_name()) +
-                                            "_" + test->name() + "_" + std::to_string(::getpid()));
+        dir_ = fs::temp_directory_path() / ("grains_" + std::string(test->test_suite_name()) + "_" +
+                                            test->name() + "_" + std::to_string(::getpid()));
         fs::remove_all(dir_);
         fs::create_directories(dir_);
     }
     ~ScratchDir() { fs::remove_all(dir_); }
     std::string path(const std::string& name) const { return (dir_ / name).string(); }
 
-private:
+  private:
     fs::path dir_;
 };
 
@@ -122,7 +121,8 @@ TEST(LammpsDump, FramesParseBackExactly) {
     ASSERT_EQ(frames.size(), 2u);
     EXPECT_EQ(frames[0].timestep, 0);
     EXPECT_EQ(frames[1].timestep, 1000);
-    EXPECT_EQ(frames[0].bounds, (std::vector<double>{0.0, 10.0, 0.0, 10.000000000000002, -0.5, 0.5}));
+    EXPECT_EQ(frames[0].bounds,
+              (std::vector<double>{0.0, 10.0, 0.0, 10.000000000000002, -0.5, 0.5}));
     for (std::size_t i = 0; i < 3; ++i) {
         const auto& row = frames[1].rows[i];
         EXPECT_EQ(row[0], p.id[i] + 1);

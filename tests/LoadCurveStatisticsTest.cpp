@@ -1,11 +1,10 @@
-#include "protocols/analysis/LoadCurveStatistics.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
 #include "core/Error.hpp"
+#include "protocols/analysis/LoadCurveStatistics.hpp"
 
 namespace grains {
 namespace {
@@ -20,8 +19,9 @@ struct Curve {
         for (int k = 0; k <= 3000; ++k) {
             const double e = 1e-4 * k;
             const double x = e / epsP;
-            const double s = e <= epsP ? sigmaP * (1.0 - (1.0 - x) * (1.0 - x))
-                                       : sigmaSs + (sigmaP - sigmaSs) * std::exp(-(e - epsP) / 0.02);
+            const double s = e <= epsP
+                                 ? sigmaP * (1.0 - (1.0 - x) * (1.0 - x))
+                                 : sigmaSs + (sigmaP - sigmaSs) * std::exp(-(e - epsP) / 0.02);
             eps.push_back(e);
             sigma.push_back(s + noise * n(rng));
             epsV.push_back(e <= epsP ? -0.1 * e : -0.1 * epsP + 0.3 * (e - epsP));
@@ -34,11 +34,12 @@ TEST(LoadCurveStatistics, PeakAndDropOfASyntheticCurve) {
     // A single-sample spike 3% above the curve just before the peak: the raw maximum, but
     // the 5-sample window dilutes it below the true peak.
     c.sigma[450] += 0.03;
-    const LoadCurvePeak p = LoadCurveStatistics::analyse(c.eps, c.sigma, c.epsV, LoadCurveOptions{});
+    const LoadCurvePeak p =
+        LoadCurveStatistics::analyse(c.eps, c.sigma, c.epsV, LoadCurveOptions{});
     EXPECT_NEAR(p.sigmaF, 1.0, 0.003);
     EXPECT_NEAR(p.epsF, 0.05, 0.002);
     EXPECT_NEAR(p.epsVolumetricF, -0.1 * p.epsF, 1e-3);
-    EXPECT_NEAR(p.steadySigma, 0.7, 0.001);           // exp(-9.5) of the transient left
+    EXPECT_NEAR(p.steadySigma, 0.7, 0.001);  // exp(-9.5) of the transient left
     EXPECT_NEAR(p.drop, 0.3, 0.004);
     EXPECT_NEAR(static_cast<double>(p.steadySamples), 601.0, 1.0);  // eps in [0.24, 0.30]
     EXPECT_NEAR(p.steadyEpsVolumetric, -0.005 + 0.3 * (0.27 - 0.05), 1e-4);
@@ -69,7 +70,8 @@ TEST(LoadCurveStatistics, EnsembleMeansAndStandardErrors) {
 TEST(LoadCurveStatistics, RejectsBadInput) {
     const std::vector<double> eps{0.0, 0.1, 0.05, 0.2}, sigma{0.0, 1.0, 2.0, 1.0};
     EXPECT_THROW(LoadCurveStatistics::analyse(eps, sigma, {}, {}), InputError);  // eps decreases
-    EXPECT_THROW(LoadCurveStatistics().addSeries(std::vector<double>{0.0, 0.1, 0.2}, std::vector<double>{1.0, 2.0}),
+    EXPECT_THROW(LoadCurveStatistics().addSeries(std::vector<double>{0.0, 0.1, 0.2},
+                                                 std::vector<double>{1.0, 2.0}),
                  InputError);
     EXPECT_THROW(LoadCurveStatistics({.steadyFraction = 0.0}), InputError);
     const LoadCurveSummary empty = LoadCurveStatistics().summary();

@@ -37,11 +37,13 @@ rate = 5e-5
 strain = 0.1
 record_every = 200
 drop_threshold = 0
-)", "paper.toml");
+)",
+                                             "paper.toml");
     LoadCurve mean;
     const int samples = 2;
     for (int k = 0; k < samples; ++k) {
-        const SampleRecord r = runSample(scene, k, deriveSeed(scene.system.seed, static_cast<std::uint64_t>(k)), 1, nullptr);
+        const SampleRecord r = runSample(
+            scene, k, deriveSeed(scene.system.seed, static_cast<std::uint64_t>(k)), 1, nullptr);
         const auto& v = r.protocols.at(1).values;
         // Steady state: the mean over the last fifth of the loading.
         const auto& protocol = r.series.columns().at("protocol");
@@ -73,12 +75,12 @@ TEST(PaperPhysics, FrictionalPackingsPeakSoftenAndDilate) {
                 frictional.peak / 0.01, frictional.end / 0.01, frictional.dilatancy,
                 frictionless.peak / 0.01, frictionless.end / 0.01, frictionless.dilatancy);
     const double p0 = 0.01;
-    EXPECT_GT(frictional.peak - frictional.end, 0.1 * p0);   // softening after the peak
+    EXPECT_GT(frictional.peak - frictional.end, 0.1 * p0);  // softening after the peak
     EXPECT_GT(frictional.peak - frictional.end, 3.0 * (frictionless.peak - frictionless.end));
-    EXPECT_GT(frictional.dilatancy, 0.015);                  // net dilatancy
-    EXPECT_LT(frictionless.peak, 1.3 * frictionless.end);    // no pronounced overshoot
+    EXPECT_GT(frictional.dilatancy, 0.015);                // net dilatancy
+    EXPECT_LT(frictionless.peak, 1.3 * frictionless.end);  // no pronounced overshoot
     EXPECT_LT(frictionless.dilatancy, 0.5 * frictional.dilatancy);
-    EXPECT_GT(frictional.peak, 2.0 * frictionless.peak);     // friction strengthens
+    EXPECT_GT(frictional.peak, 2.0 * frictionless.peak);  // friction strengthens
 }
 
 }  // namespace

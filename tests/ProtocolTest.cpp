@@ -19,7 +19,8 @@ record_every = 500
 
 SampleRecord run(const std::string& text, std::int64_t index = 0) {
     const SceneConfig scene = parseSceneText(text, "test.toml");
-    return runSample(scene, index, deriveSeed(scene.system.seed, static_cast<std::uint64_t>(index)), 1, nullptr);
+    return runSample(scene, index, deriveSeed(scene.system.seed, static_cast<std::uint64_t>(index)),
+                     1, nullptr);
 }
 
 const std::vector<double>& column(const SampleRecord& r, const char* name) {
@@ -54,8 +55,11 @@ record_every = 200
     EXPECT_GT(b.at("sigma_f"), 0.0);
     const auto& protocol = column(r, "protocol");
     const auto& sxx = column(r, "sxx");
-    for (std::size_t i = 0; i < sxx.size(); ++i)
-        if (protocol[i] == 1.0) EXPECT_NEAR(sxx[i], -0.01, 0.02 * 0.01) << "row " << i;
+    for (std::size_t i = 0; i < sxx.size(); ++i) {
+        if (protocol[i] == 1.0) {
+            EXPECT_NEAR(sxx[i], -0.01, 0.02 * 0.01) << "row " << i;
+        }
+    }
 }
 
 // The imposed shear stress rises at `rate`; the measured one follows it until failure,
@@ -125,7 +129,8 @@ tolerance = 0.02
     const auto& eps = column(r, "eps");
     std::vector<double> e, s;
     for (std::size_t i = 0; i < sigma.size(); ++i)
-        if (protocol[i] == 1.0 && sigma[i] < 0.1 * sigmaF) e.push_back(eps[i]), s.push_back(sigma[i]);
+        if (protocol[i] == 1.0 && sigma[i] < 0.1 * sigmaF)
+            e.push_back(eps[i]), s.push_back(sigma[i]);
     ASSERT_GT(e.size(), 10u);
     const double gRamp = 0.5 * (s.back() - s.front()) / (e.back() - e.front());
     const auto& g = osc.arrays.at("G");

@@ -1,5 +1,3 @@
-#include "protocols/analysis/StrainCorrelation.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,6 +7,7 @@
 #include "core/Error.hpp"
 #include "protocols/analysis/LinearFit.hpp"
 #include "protocols/analysis/MohrCoulomb.hpp"
+#include "protocols/analysis/StrainCorrelation.hpp"
 
 namespace grains {
 namespace {
@@ -20,7 +19,8 @@ std::vector<double> planeWave(int n, double l, int mx, int my, double amplitude)
     for (int iy = 0; iy < n; ++iy)
         for (int ix = 0; ix < n; ++ix)
             f[static_cast<std::size_t>(iy * n + ix)] =
-                3.0 + amplitude * std::cos(2.0 * pi * (mx * (ix + 0.5) + my * (iy + 0.5)) * (l / n) / l);
+                3.0 +
+                amplitude * std::cos(2.0 * pi * (mx * (ix + 0.5) + my * (iy + 0.5)) * (l / n) / l);
     return f;
 }
 
@@ -39,15 +39,16 @@ TEST(StrainCorrelation, PlaneWaveHasCosineCorrelation) {
     }
     const CorrelationMap m = c.map();
     EXPECT_NEAR(m.values[static_cast<std::size_t>((n / 2) * n + n / 2)], 1.0, 1e-12);
-    EXPECT_NEAR(m.values[static_cast<std::size_t>((n / 2) * n + n / 2 + 1)], std::cos(2.0 * pi * 3.0 * 2.0 / 64.0),
-                1e-12);
+    EXPECT_NEAR(m.values[static_cast<std::size_t>((n / 2) * n + n / 2 + 1)],
+                std::cos(2.0 * pi * 3.0 * 2.0 / 64.0), 1e-12);
 }
 
 // Pooled accumulation weights each field by its variance; per-field normalisation does not.
 TEST(StrainCorrelation, PooledAndPerFieldNormalisation) {
     const int n = 32;
     const double dx = 6.0;
-    const double c1 = std::cos(2.0 * pi * 2.0 * dx / 32.0), c2 = std::cos(2.0 * pi * 5.0 * dx / 32.0);
+    const double c1 = std::cos(2.0 * pi * 2.0 * dx / 32.0),
+                 c2 = std::cos(2.0 * pi * 5.0 * dx / 32.0);
     StrainCorrelation pooled(n, n, 32.0, 32.0);
     StrainCorrelation each(n, n, 32.0, 32.0, {.normalizeEachField = true});
     for (StrainCorrelation* c : {&pooled, &each}) {
@@ -66,7 +67,7 @@ TEST(StrainCorrelation, PooledAndPerFieldNormalisation) {
 // made periodic by summing the images |i|, |j| <= 6 and removing the uniform strain
 // that the truncated sum leaves (measured from the mismatch across the box).
 class EshelbyField {
-public:
+  public:
     EshelbyField(double l, Eigen::Vector2d centre) : l_(l), centre_(std::move(centre)) {
         const int samples = 16;
         for (int k = 0; k < samples; ++k) {
@@ -75,9 +76,11 @@ public:
             affine_.col(1) += (images({t, l}) - images({t, 0.0})) / (l * samples);
         }
     }
-    Eigen::Vector2d operator()(const Eigen::Vector2d& x) const { return images(x) - affine_ * (x - centre_); }
+    Eigen::Vector2d operator()(const Eigen::Vector2d& x) const {
+        return images(x) - affine_ * (x - centre_);
+    }
 
-private:
+  private:
     static Eigen::Vector2d farField(const Eigen::Vector2d& d) {
         const double area = 1.0, poisson = 0.3, e = 0.01, core = 1.0;
         const double r = d.norm();
@@ -85,7 +88,8 @@ private:
         const Eigen::Vector2d n = d / r;
         const Eigen::Vector2d en(e * n.x(), -e * n.y());
         const double s = std::max(r, core);
-        const Eigen::Vector2d u = area / (2.0 * pi * (1.0 - poisson) * s) * ((1.0 - 2.0 * poisson) * en + n * n.dot(en));
+        const Eigen::Vector2d u =
+            area / (2.0 * pi * (1.0 - poisson) * s) * ((1.0 - 2.0 * poisson) * en + n * n.dot(en));
         return r < core ? Eigen::Vector2d(u * (r / core)) : u;
     }
     Eigen::Vector2d images(const Eigen::Vector2d& x) const {
@@ -117,7 +121,8 @@ TEST(StrainCorrelation, EshelbyInclusionIsFourFoldWithInverseSquareDecay) {
 #pragma omp parallel for
     for (std::size_t i = 0; i < n; ++i) end[i] = start[i] + field(start[i]);
 
-    const StrainField strain = computeStrainField({start, end, radius, {l, l}, {l, l}}, {.nx = 256, .ny = 256});
+    const StrainField strain =
+        computeStrainField({start, end, radius, {l, l}, {l, l}}, {.nx = 256, .ny = 256});
     ASSERT_EQ(strain.degenerateNodes, 0u);
     StrainCorrelation c(strain.nx, strain.ny, strain.lx, strain.ly);
     c.add(strain);
@@ -160,7 +165,8 @@ std::vector<double> slipLineField(int n, double length, std::mt19937_64& rng) {
                 d.y() -= n * std::round(d.y() / n);
                 const double along = std::max(0.0, std::abs(d.dot(t)) - 0.5 * length);
                 const double across = d.dot(normal);
-                f[static_cast<std::size_t>(iy * n + ix)] += a * std::exp(-(across * across + along * along) / (2.0 * b * b));
+                f[static_cast<std::size_t>(iy * n + ix)] +=
+                    a * std::exp(-(across * across + along * along) / (2.0 * b * b));
             }
         }
     }
@@ -183,7 +189,8 @@ TEST(StrainCorrelation, SlipLinesGivePeaksAtTheirAngle) {
     EXPECT_GT(peaks.amplitude2, 0.0);
 
     // Along a line the correlation is long-ranged, across it is gone within a few b.
-    EXPECT_GT(c.value(15.0 * std::cos(pi / 3.0), 15.0 * std::sin(pi / 3.0)), 5.0 * std::abs(c.value(15.0, 0.0)));
+    EXPECT_GT(c.value(15.0 * std::cos(pi / 3.0), 15.0 * std::sin(pi / 3.0)),
+              5.0 * std::abs(c.value(15.0, 0.0)));
 
     // Bootstrap over fields: a finite interval around the all-field exponent.
     const PowerLawBootstrap boot = c.bootstrapPowerLaw(60.0, 4.0, 16.0, 12, 200, 5);
@@ -223,7 +230,8 @@ TEST(StrainCorrelation, Cos4FitRecoversAmplitude) {
     for (int j = 0; j < 90; ++j) {
         const double t = 2.0 * j * pi / 180.0;
         p.thetaDeg.push_back(2.0 * j);
-        p.c.push_back(0.01 - 0.2 * std::cos(4.0 * t) + 0.03 * std::sin(4.0 * t) + 0.05 * std::cos(8.0 * t));
+        p.c.push_back(0.01 - 0.2 * std::cos(4.0 * t) + 0.03 * std::sin(4.0 * t) +
+                      0.05 * std::cos(8.0 * t));
     }
     const Cos4Fit fit = fitCos4(p);
     EXPECT_NEAR(fit.amplitude, 0.2, 1e-12);

@@ -1,11 +1,10 @@
-#include "protocols/analysis/StrainField.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
 #include "core/Error.hpp"
+#include "protocols/analysis/StrainField.hpp"
 
 namespace grains {
 namespace {
@@ -30,7 +29,9 @@ struct RandomPacking {
         }
         end = start;
     }
-    ParticleInterval interval(const Eigen::Vector2d& boxEnd) const { return {start, end, radius, box, boxEnd}; }
+    ParticleInterval interval(const Eigen::Vector2d& boxEnd) const {
+        return {start, end, radius, box, boxEnd};
+    }
 };
 
 // A box-consistent affine deformation (plus a rigid drift) is recovered exactly at every

@@ -31,8 +31,8 @@ constexpr double kTight = 1e-14;
 TEST(Stress, PairVirialOfHandBuiltContactsMatchesTheAnalyticValue) {
     const double s2 = std::sqrt(0.5);
     const double dBD = 0.84;
-    const std::vector<Disk> disks = {{5.0, 5.0, 0.5}, {5.9, 5.0, 0.5}, {5.0, 5.8, 0.5},
-                                     {5.9 + dBD * s2, 5.0 + dBD * s2, 0.7}};
+    const std::vector<Disk> disks = {
+        {5.0, 5.0, 0.5}, {5.9, 5.0, 0.5}, {5.0, 5.8, 0.5}, {5.9 + dBD * s2, 5.0 + dBD * s2, 0.7}};
     for (const std::uint32_t e : {std::uint32_t{0}, std::uint32_t{kFriction | kRotation}}) {
         auto s = testing::settingsFor(e, 0.01);
         s.contact.kn = 2.0;  // not 1, so a missing k_n shows
@@ -87,7 +87,8 @@ TEST(Stress, PairAcrossEachPeriodicEdgeGivesExactlyTheInteriorStressAndForces) {
                                     {"x edge", 15.5, 8.0},
                                     {"y edge", 8.0, 15.875},
                                     {"corner", 15.5, 15.875}};
-    auto s = testing::settingsFor(kFriction | kRotation | kNormalDrag | kTangentialDrag, 1.0 / 64.0);
+    auto s =
+        testing::settingsFor(kFriction | kRotation | kNormalDrag | kTangentialDrag, 1.0 / 64.0);
     s.contact.gammaN = 0.25;
     s.contact.gammaT = 0.125;
     struct Result {
@@ -183,8 +184,8 @@ TEST(Stress, BerendsenBarostatReachesTheTargetStress) {
     EXPECT_LT(worst, 0.01);
     EXPECT_LT(engine.box().lx, l0);
     EXPECT_GT(engine.observe().contacts, 500.0);
-    std::cout << "sxx " << meanX << ", syy " << meanY << ", worst rel " << worst << ", L " << l0 << " -> "
-              << engine.box().lx << " x " << engine.box().ly << "\n";
+    std::cout << "sxx " << meanX << ", syy " << meanY << ", worst rel " << worst << ", L " << l0
+              << " -> " << engine.box().lx << " x " << engine.box().ly << "\n";
 }
 
 // Strain rate: L(t) = L0 (1 + rate (t - t0)) from the moment the control is installed,
@@ -208,7 +209,8 @@ TEST(Stress, StrainRateControlFollowsTheLinearLengthLaw) {
         engine.step();
         const double tx = lx0 * (1.0 + rx * (engine.time() - t0));
         const double ty = ly0 * (1.0 + ry * (engine.time() - t0));
-        const double ex = std::fabs(engine.box().lx - tx) / (eps * tx), ey = std::fabs(engine.box().ly - ty) / (eps * ty);
+        const double ex = std::fabs(engine.box().lx - tx) / (eps * tx),
+                     ey = std::fabs(engine.box().ly - ty) / (eps * ty);
         worstUlps = std::max(worstUlps, static_cast<int>(std::ceil(std::max(ex, ey))));
         ASSERT_LE(std::max(ex, ey), 2.0) << "step " << n << ": " << engine.box().lx << " vs " << tx;
         const double exact = n * s.contact.dt;
@@ -233,7 +235,8 @@ TEST(Stress, KineticStressAndEnergiesOfKnownVelocities) {
     const double area = 110.0;
     double kxx = 0, kyy = 0, kxy = 0, ekin = 0, erot = 0;
     for (const Disk& d : disks) {
-        const double m = density * std::numbers::pi * d.r * d.r, inertia = inertiaFactor * m * d.r * d.r;
+        const double m = density * std::numbers::pi * d.r * d.r,
+                     inertia = inertiaFactor * m * d.r * d.r;
         kxx += m * d.vx * d.vx;
         kyy += m * d.vy * d.vy;
         kxy += m * d.vx * d.vy;

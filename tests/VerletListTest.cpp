@@ -5,9 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <map>
 #include <numeric>
-#include <iostream>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -74,7 +74,9 @@ void expectConsistentLayout(const VerletList& l, std::size_t n, const std::strin
             ASSERT_EQ(l.pairI[static_cast<std::size_t>(k)], static_cast<std::int32_t>(i)) << what;
             ASSERT_GT(l.pairJ[static_cast<std::size_t>(k)], static_cast<std::int32_t>(i)) << what;
             if (k > l.rowStart[i]) {
-                ASSERT_GT(l.pairJ[static_cast<std::size_t>(k)], l.pairJ[static_cast<std::size_t>(k) - 1]) << what;
+                ASSERT_GT(l.pairJ[static_cast<std::size_t>(k)],
+                          l.pairJ[static_cast<std::size_t>(k) - 1])
+                    << what;
             }
         }
     ASSERT_EQ(l.colStart.size(), n + 1) << what;
@@ -82,8 +84,10 @@ void expectConsistentLayout(const VerletList& l, std::size_t n, const std::strin
     for (std::size_t j = 0; j < n; ++j) {
         std::vector<std::int32_t> expected;
         for (std::size_t k = 0; k < l.pairCount(); ++k)
-            if (l.pairJ[k] == static_cast<std::int32_t>(j)) expected.push_back(static_cast<std::int32_t>(k));
-        const std::vector<std::int32_t> got(l.colPair.begin() + l.colStart[j], l.colPair.begin() + l.colStart[j + 1]);
+            if (l.pairJ[k] == static_cast<std::int32_t>(j))
+                expected.push_back(static_cast<std::int32_t>(k));
+        const std::vector<std::int32_t> got(l.colPair.begin() + l.colStart[j],
+                                            l.colPair.begin() + l.colStart[j + 1]);
         ASSERT_EQ(got, expected) << what << ": transpose of particle " << j;
     }
 }
@@ -158,7 +162,8 @@ TEST(VerletList, RebuildKeepsHistoryOfPairsThatStayAndDropsThoseThatLeave) {
             const auto it = before.find({l.pairI[k], l.pairJ[k]});
             if (it != before.end()) {
                 ++kept;
-                EXPECT_EQ(l.history0[k], it->second.first) << "pair " << l.pairI[k] << "-" << l.pairJ[k];
+                EXPECT_EQ(l.history0[k], it->second.first)
+                    << "pair " << l.pairI[k] << "-" << l.pairJ[k];
                 if (components == 2) {
                     EXPECT_EQ(l.history1[k], it->second.second);
                 }
@@ -194,7 +199,8 @@ TEST(VerletList, RelabelKeepsEveryHistoryAcrossAPermutation) {
         VerletList l;
         l.setHistoryComponents(components);
         l.build(p, box, 0.3, 1);
-        std::vector<std::int32_t> oldI(l.pairI.begin(), l.pairI.end()), oldJ(l.pairJ.begin(), l.pairJ.end());
+        std::vector<std::int32_t> oldI(l.pairI.begin(), l.pairI.end()),
+            oldJ(l.pairJ.begin(), l.pairJ.end());
         std::vector<double> h0(l.pairCount()), h1(l.pairCount());
         for (std::size_t k = 0; k < l.pairCount(); ++k) {
             h0[k] = l.history0[k] = 0.5 + static_cast<double>(k);
@@ -207,14 +213,16 @@ TEST(VerletList, RelabelKeepsEveryHistoryAcrossAPermutation) {
         for (std::size_t s = order.size() - 1; s > 0; --s)
             std::swap(order[s], order[static_cast<std::size_t>(rng.next() % (s + 1))]);
         std::vector<std::int32_t> newSlot(p.size());
-        for (std::size_t s = 0; s < order.size(); ++s) newSlot[static_cast<std::size_t>(order[s])] = static_cast<std::int32_t>(s);
+        for (std::size_t s = 0; s < order.size(); ++s)
+            newSlot[static_cast<std::size_t>(order[s])] = static_cast<std::int32_t>(s);
         p.permute(order);
         l.relabel(order);
 
         std::map<PairKey, std::pair<double, double>> expected;
         std::size_t swapped = 0;
         for (std::size_t k = 0; k < oldI.size(); ++k) {
-            const std::int32_t a = newSlot[static_cast<std::size_t>(oldI[k])], b = newSlot[static_cast<std::size_t>(oldJ[k])];
+            const std::int32_t a = newSlot[static_cast<std::size_t>(oldI[k])],
+                               b = newSlot[static_cast<std::size_t>(oldJ[k])];
             const double sign = a > b && components == 2 ? -1.0 : 1.0;
             swapped += a > b;
             expected[{std::min(a, b), std::max(a, b)}] = {sign * h0[k], sign * h1[k]};
@@ -226,7 +234,8 @@ TEST(VerletList, RelabelKeepsEveryHistoryAcrossAPermutation) {
             for (const auto& [key, h] : expected) {  // map order = (i, j) order = list order
                 ASSERT_EQ(l.pairI[k], key.first) << when;
                 ASSERT_EQ(l.pairJ[k], key.second) << when;
-                EXPECT_EQ(l.history0[k], h.first) << when << ": pair " << key.first << "-" << key.second;
+                EXPECT_EQ(l.history0[k], h.first)
+                    << when << ": pair " << key.first << "-" << key.second;
                 if (components == 2) {
                     EXPECT_EQ(l.history1[k], h.second) << when;
                 }
@@ -268,17 +277,19 @@ TEST(VerletList, FrequentRebuildsGiveTheSameTrajectoryAsRareOnes) {
     for (std::size_t i = 0; i < tight.size(); ++i) {
         maxPos = std::max({maxPos, std::fabs(tight.unwrappedX(i, lx) - loose.unwrappedX(i, lx)),
                            std::fabs(tight.unwrappedY(i, ly) - loose.unwrappedY(i, ly))});
-        maxVel = std::max({maxVel, std::fabs(tight.vx[i] - loose.vx[i]), std::fabs(tight.vy[i] - loose.vy[i]),
+        maxVel = std::max({maxVel, std::fabs(tight.vx[i] - loose.vx[i]),
+                           std::fabs(tight.vy[i] - loose.vy[i]),
                            std::fabs(tight.omega[i] - loose.omega[i])});
-        maxForce = std::max({maxForce, std::fabs(tight.fx[i] - loose.fx[i]), std::fabs(tight.fy[i] - loose.fy[i])});
+        maxForce = std::max(
+            {maxForce, std::fabs(tight.fx[i] - loose.fx[i]), std::fabs(tight.fy[i] - loose.fy[i])});
         maxTorque = std::max(maxTorque, std::fabs(tight.torque[i] - loose.torque[i]));
     }
     EXPECT_LT(maxPos, 1e-9);
     EXPECT_LT(maxVel, 1e-9);
     EXPECT_LT(maxForce, 1e-9);
     EXPECT_LT(maxTorque, 1e-9);
-    std::cout << "builds " << tightBuilds << " vs " << looseBuilds << "; max |dx| " << maxPos << ", |dv| " << maxVel
-              << ", |dF| " << maxForce << ", |dtau| " << maxTorque << "\n";
+    std::cout << "builds " << tightBuilds << " vs " << looseBuilds << "; max |dx| " << maxPos
+              << ", |dv| " << maxVel << ", |dF| " << maxForce << ", |dtau| " << maxTorque << "\n";
 }
 
 }  // namespace

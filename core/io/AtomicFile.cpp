@@ -16,7 +16,9 @@ namespace grains {
 
 namespace {
 
-std::string errnoText() { return std::strerror(errno); }
+std::string errnoText() {
+    return std::strerror(errno);
+}
 
 // Opens `path` with `flags` and fsyncs it; EINVAL on a folder means the file system cannot
 // sync folders (some network mounts), which is not worth failing a run for.

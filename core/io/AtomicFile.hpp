@@ -18,7 +18,7 @@ void discardTemporary(const std::string& tmp) noexcept;
 
 // Scope guard for the above: the temporary is discarded unless commit() was called.
 class AtomicFile {
-public:
+  public:
     explicit AtomicFile(std::string finalPath);
     ~AtomicFile();
     AtomicFile(const AtomicFile&) = delete;
@@ -28,7 +28,7 @@ public:
     const std::string& finalPath() const { return final_; }
     void commit();  // the caller must have closed its handle on temporaryPath() first
 
-private:
+  private:
     std::string final_;
     std::string tmp_;
     bool committed_ = false;

@@ -27,7 +27,7 @@ constexpr std::size_t kChunkBytes = 256 * 1024;
 
 // Owns one HDF5 identifier and releases it with the matching H5?close.
 class Handle {
-public:
+  public:
     using Closer = herr_t (*)(hid_t);
     Handle(hid_t id, Closer closer) : id_(id), closer_(closer) {}
     ~Handle() {
@@ -48,7 +48,7 @@ public:
     hid_t get() const { return id_; }
     bool valid() const { return id_ >= 0; }
 
-private:
+  private:
     hid_t id_;
     Closer closer_;
 };
@@ -56,7 +56,7 @@ private:
 // Holds the library lock for one wrapper call, and makes sure this thread's error stack
 // does not print (in thread-safe builds each thread has its own stack and settings).
 class Guard {
-public:
+  public:
     Guard() : lock_(Hdf5File::libraryMutex()) {
         thread_local bool silenced = false;
         if (!silenced) {
@@ -65,7 +65,7 @@ public:
         }
     }
 
-private:
+  private:
     std::lock_guard<std::recursive_mutex> lock_;
 };
 
@@ -153,32 +153,43 @@ enum class Kind { Double, Int64, Uint8 };
 
 const char* kindName(Kind kind) {
     switch (kind) {
-        case Kind::Double: return "a double";
-        case Kind::Int64: return "an int64";
-        case Kind::Uint8: return "a uint8";
+        case Kind::Double:
+            return "a double";
+        case Kind::Int64:
+            return "an int64";
+        case Kind::Uint8:
+            return "a uint8";
     }
     return "?";
 }
 
 hid_t memoryType(Kind kind) {
     switch (kind) {
-        case Kind::Double: return H5T_NATIVE_DOUBLE;
-        case Kind::Int64: return H5T_NATIVE_INT64;
-        case Kind::Uint8: return H5T_NATIVE_UINT8;
+        case Kind::Double:
+            return H5T_NATIVE_DOUBLE;
+        case Kind::Int64:
+            return H5T_NATIVE_INT64;
+        case Kind::Uint8:
+            return H5T_NATIVE_UINT8;
     }
     return H5T_NATIVE_DOUBLE;
 }
 
 hid_t fileType(Kind kind) {
     switch (kind) {
-        case Kind::Double: return H5T_IEEE_F64LE;
-        case Kind::Int64: return H5T_STD_I64LE;
-        case Kind::Uint8: return H5T_STD_U8LE;
+        case Kind::Double:
+            return H5T_IEEE_F64LE;
+        case Kind::Int64:
+            return H5T_STD_I64LE;
+        case Kind::Uint8:
+            return H5T_STD_U8LE;
     }
     return H5T_IEEE_F64LE;
 }
 
-std::size_t elementBytes(Kind kind) { return kind == Kind::Uint8 ? 1 : 8; }
+std::size_t elementBytes(Kind kind) {
+    return kind == Kind::Uint8 ? 1 : 8;
+}
 
 // Whether a stored type converts to `kind` without loss; HDF5 would otherwise convert
 // silently (doubles truncated to integers, int64 clipped to uint8).
@@ -187,9 +198,12 @@ bool convertsLosslessly(hid_t stored, Kind kind) {
     std::size_t size = H5Tget_size(stored);
     H5T_sign_t sign = cls == H5T_INTEGER ? H5Tget_sign(stored) : H5T_SGN_ERROR;
     switch (kind) {
-        case Kind::Double: return cls == H5T_FLOAT && size <= 8;
-        case Kind::Int64: return cls == H5T_INTEGER && (size < 8 || (size == 8 && sign == H5T_SGN_2));
-        case Kind::Uint8: return cls == H5T_INTEGER && size == 1 && sign == H5T_SGN_NONE;
+        case Kind::Double:
+            return cls == H5T_FLOAT && size <= 8;
+        case Kind::Int64:
+            return cls == H5T_INTEGER && (size < 8 || (size == 8 && sign == H5T_SGN_2));
+        case Kind::Uint8:
+            return cls == H5T_INTEGER && size == 1 && sign == H5T_SGN_NONE;
     }
     return false;
 }
@@ -574,8 +588,8 @@ std::vector<std::string> Hdf5File::attributeNames(const std::string& objectPath)
     if (objectType(id_, path) == H5I_BADID) throw InputError(path_ + ": no object " + path);
     std::vector<std::string> names;
     hsize_t index = 0;
-    if (H5Aiterate_by_name(id_, path.c_str(), H5_INDEX_NAME, H5_ITER_INC, &index, collectAttributeName,
-                           &names, H5P_DEFAULT) < 0)
+    if (H5Aiterate_by_name(id_, path.c_str(), H5_INDEX_NAME, H5_ITER_INC, &index,
+                           collectAttributeName, &names, H5P_DEFAULT) < 0)
         throw InputError(path_ + ": cannot list the attributes of " + path + hdf5Reason());
     return names;
 }
@@ -587,7 +601,8 @@ void Hdf5File::copyFrom(const Hdf5File& source, const std::string& sourcePath,
     source.requireOpen();
     if (H5Ocopy(source.id_, normalised(sourcePath).c_str(), id_, normalised(destPath).c_str(),
                 H5P_DEFAULT, H5P_DEFAULT) < 0)
-        throw RunError(where(destPath) + ": cannot copy " + source.where(sourcePath) + hdf5Reason());
+        throw RunError(where(destPath) + ": cannot copy " + source.where(sourcePath) +
+                       hdf5Reason());
 }
 
 void Hdf5File::writeDoubleAttribute(const std::string& objectPath, const std::string& name,
@@ -647,8 +662,7 @@ std::string Hdf5File::readStringAttribute(const std::string& objectPath,
     return buffer;
 }
 
-double Hdf5File::readDoubleAttribute(const std::string& objectPath,
-                                     const std::string& name) const {
+double Hdf5File::readDoubleAttribute(const std::string& objectPath, const std::string& name) const {
     Guard guard;
     requireOpen();
     double value = 0.0;
@@ -662,8 +676,7 @@ std::int64_t Hdf5File::readInt64Attribute(const std::string& objectPath,
     Guard guard;
     requireOpen();
     std::int64_t value = 0;
-    readNumericAttribute(id_, where(objectPath), normalised(objectPath), name, Kind::Int64,
-                         &value);
+    readNumericAttribute(id_, where(objectPath), normalised(objectPath), name, Kind::Int64, &value);
     return value;
 }
 
@@ -672,7 +685,8 @@ std::int64_t Hdf5File::readInt64Attribute(const std::string& objectPath,
 void Hdf5File::flush() {
     Guard guard;
     requireOpen();
-    if (H5Fflush(id_, H5F_SCOPE_GLOBAL) < 0) throw RunError(path_ + ": flush failed" + hdf5Reason());
+    if (H5Fflush(id_, H5F_SCOPE_GLOBAL) < 0)
+        throw RunError(path_ + ": flush failed" + hdf5Reason());
 }
 
 void Hdf5File::close() {

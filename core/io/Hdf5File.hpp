@@ -26,7 +26,7 @@ struct Hdf5Matrix {
 };
 
 class Hdf5File {
-public:
+  public:
     enum class Mode {
         Create,          // new file; InputError if it exists
         CreateTruncate,  // new file, replacing any existing one
@@ -70,8 +70,7 @@ public:
     // reads them as str); fixed-length strings are accepted on reading.
     void writeStringAttribute(const std::string& objectPath, const std::string& name,
                               const std::string& value);
-    void writeDoubleAttribute(const std::string& objectPath, const std::string& name,
-                              double value);
+    void writeDoubleAttribute(const std::string& objectPath, const std::string& name, double value);
     void writeInt64Attribute(const std::string& objectPath, const std::string& name,
                              std::int64_t value);
     bool hasAttribute(const std::string& objectPath, const std::string& name) const;
@@ -84,7 +83,8 @@ public:
 
     // Copies the object (group with everything below it, or dataset) at sourcePath of
     // `source` to destPath here; the parent group of destPath must exist.
-    void copyFrom(const Hdf5File& source, const std::string& sourcePath, const std::string& destPath);
+    void copyFrom(const Hdf5File& source, const std::string& sourcePath,
+                  const std::string& destPath);
 
     void flush();  // pushes HDF5's buffers to the OS (not an fsync)
     void close();  // idempotent; throws RunError if the final write-out fails
@@ -95,7 +95,7 @@ public:
     // The lock every member takes; hold it around any direct HDF5 call made elsewhere.
     static std::recursive_mutex& libraryMutex();
 
-private:
+  private:
     void requireOpen() const;
     void requireWritable(const std::string& objectPath) const;
     std::string where(const std::string& objectPath) const;  // "FILE: /object"

@@ -90,20 +90,20 @@ bool isKeywordLine(std::string_view text) {
 // malformed entry ("x3 1 1 ...") is reported as such rather than as a new section.
 bool isSectionKeyword(std::string_view text) {
     static const std::set<std::string_view> names = {
-        "Atoms", "Velocities", "Masses", "Ellipsoids", "Lines",    "Triangles",
-        "Bodies", "Bonds",     "Angles", "Dihedrals",  "Impropers"};
+        "Atoms",  "Velocities", "Masses", "Ellipsoids", "Lines",    "Triangles",
+        "Bodies", "Bonds",      "Angles", "Dihedrals",  "Impropers"};
     auto words = tokens(text);
     return (words.size() == 1 && names.contains(words[0])) ||
            (words.size() == 2 && words[1] == "Coeffs");
 }
 
 class Parser {
-public:
+  public:
     explicit Parser(std::string path) : path_(std::move(path)) {}
 
     LammpsData parse();
 
-private:
+  private:
     [[noreturn]] void fail(std::size_t line, const std::string& what) const {
         throw InputError(path_ + ":" + std::to_string(line) + ": " + what);
     }
@@ -193,11 +193,23 @@ void Parser::parseHeaderLine(std::size_t line, const std::vector<std::string_vie
                 fail(line, "triclinic box (nonzero xy xz yz) is not supported");
     } else {
         // Counts of other LAMMPS header keywords: meaningless for atom_style sphere.
-        static const std::set<std::string> ignored = {
-            "bonds", "angles", "dihedrals", "impropers", "bond types", "angle types",
-            "dihedral types", "improper types", "extra bond per atom", "extra angle per atom",
-            "extra dihedral per atom", "extra improper per atom", "extra special per atom",
-            "ellipsoids", "lines", "triangles", "bodies"};
+        static const std::set<std::string> ignored = {"bonds",
+                                                      "angles",
+                                                      "dihedrals",
+                                                      "impropers",
+                                                      "bond types",
+                                                      "angle types",
+                                                      "dihedral types",
+                                                      "improper types",
+                                                      "extra bond per atom",
+                                                      "extra angle per atom",
+                                                      "extra dihedral per atom",
+                                                      "extra improper per atom",
+                                                      "extra special per atom",
+                                                      "ellipsoids",
+                                                      "lines",
+                                                      "triangles",
+                                                      "bodies"};
         if (!ignored.contains(keyword)) fail(line, "unknown header keyword '" + keyword + "'");
         count(keyword.c_str());
     }
@@ -210,8 +222,7 @@ std::size_t Parser::sectionEnd(std::size_t start) const {
     return line;
 }
 
-double Parser::number(std::size_t line, std::string_view word, int column,
-                      const char* name) const {
+double Parser::number(std::size_t line, std::string_view word, int column, const char* name) const {
     auto value = toDouble(word);
     if (!value)
         fail(line, "column " + std::to_string(column) + " (" + name + ") is not a number: '" +
@@ -226,8 +237,8 @@ std::int64_t Parser::integer(std::size_t line, std::string_view word, int column
                              const char* name) const {
     auto value = toInt(word);
     if (!value)
-        fail(line, "column " + std::to_string(column) + " (" + name +
-                       ") is not an integer: '" + std::string(word) + "'");
+        fail(line, "column " + std::to_string(column) + " (" + name + ") is not an integer: '" +
+                       std::string(word) + "'");
     return *value;
 }
 
@@ -264,8 +275,8 @@ void Parser::parseAtoms(std::size_t header, std::size_t end) {
     if (auto hash = full.find('#'); hash != std::string_view::npos) {
         auto style = tokens(full.substr(hash + 1));
         if (!style.empty() && style[0] != "sphere")
-            fail(header, "Atoms section is for atom_style " + std::string(style[0]) +
-                             ", expected sphere");
+            fail(header,
+                 "Atoms section is for atom_style " + std::string(style[0]) + ", expected sphere");
     }
     std::size_t columns = 0;
     std::size_t count = 0;
@@ -273,9 +284,10 @@ void Parser::parseAtoms(std::size_t header, std::size_t end) {
         auto words = tokens(beforeComment(lines_[line - 1]));
         if (words.empty()) continue;
         if (count == static_cast<std::size_t>(numAtoms_)) {
-            if (isKeywordLine(lines_[line - 1])) fail(line, "unknown section '" + joined(words) + "'");
-            fail(line, "more Atoms lines than the " + std::to_string(numAtoms_) +
-                           " atoms in the header");
+            if (isKeywordLine(lines_[line - 1]))
+                fail(line, "unknown section '" + joined(words) + "'");
+            fail(line,
+                 "more Atoms lines than the " + std::to_string(numAtoms_) + " atoms in the header");
         }
         if (words.size() != 7 && words.size() != 10)
             fail(line, "Atoms line has " + std::to_string(words.size()) +
@@ -312,7 +324,8 @@ void Parser::parseAtoms(std::size_t header, std::size_t end) {
             int* image[] = {&atom.ix, &atom.iy, &atom.iz};
             for (int c = 7; c < 10; ++c) {
                 std::int64_t flag = integer(line, words[c], c + 1, names[c]);
-                if (flag < std::numeric_limits<int>::min() || flag > std::numeric_limits<int>::max())
+                if (flag < std::numeric_limits<int>::min() ||
+                    flag > std::numeric_limits<int>::max())
                     fail(line, "image flag " + std::to_string(flag) + " is out of range");
                 *image[c - 7] = static_cast<int>(flag);
             }
@@ -334,7 +347,8 @@ void Parser::parseVelocities(std::size_t header, std::size_t end) {
         auto words = tokens(beforeComment(lines_[line - 1]));
         if (words.empty()) continue;
         if (count == static_cast<std::size_t>(numAtoms_)) {
-            if (isKeywordLine(lines_[line - 1])) fail(line, "unknown section '" + joined(words) + "'");
+            if (isKeywordLine(lines_[line - 1]))
+                fail(line, "unknown section '" + joined(words) + "'");
             fail(line, "more Velocities lines than the " + std::to_string(numAtoms_) +
                            " atoms in the header");
         }
@@ -346,8 +360,8 @@ void Parser::parseVelocities(std::size_t header, std::size_t end) {
             fail(line, "velocity for atom id " + std::to_string(id) + ", which is not in Atoms");
         std::size_t& seen = velocityLine[static_cast<std::size_t>(id - 1)];
         if (seen != 0)
-            fail(line, "duplicate velocity for atom id " + std::to_string(id) +
-                           " (first on line " + std::to_string(seen) + ")");
+            fail(line, "duplicate velocity for atom id " + std::to_string(id) + " (first on line " +
+                           std::to_string(seen) + ")");
         seen = line;
         LammpsAtom& atom = data_.atoms[static_cast<std::size_t>(id - 1)];
         double* fields[] = {&atom.vx, &atom.vy, &atom.vz, &atom.wx, &atom.wy, &atom.wz};
@@ -406,7 +420,9 @@ LammpsData Parser::parse() {
 
 }  // namespace
 
-LammpsData readLammpsData(const std::string& path) { return Parser(path).parse(); }
+LammpsData readLammpsData(const std::string& path) {
+    return Parser(path).parse();
+}
 
 void writeLammpsData(const std::string& path, const LammpsData& data) {
     for (const LammpsAtom& a : data.atoms)

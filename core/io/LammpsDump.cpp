@@ -21,9 +21,8 @@ LammpsDump::~LammpsDump() {
 void LammpsDump::writeFrame(const LammpsDumpFrame& frame) {
     if (file_ == nullptr) throw RunError(path_ + ": dump file is closed");
     const std::size_t n = frame.id.size();
-    for (std::size_t size : {frame.type.size(), frame.radius.size(), frame.x.size(),
-                             frame.y.size(), frame.vx.size(), frame.vy.size(),
-                             frame.omegaz.size()})
+    for (std::size_t size : {frame.type.size(), frame.radius.size(), frame.x.size(), frame.y.size(),
+                             frame.vx.size(), frame.vy.size(), frame.omegaz.size()})
         if (size != n)
             throw RunError(path_ + ": dump frame at step " + std::to_string(frame.timestep) +
                            " has arrays of different lengths");

@@ -21,7 +21,7 @@ struct LammpsDumpFrame {
 };
 
 class LammpsDump {
-public:
+  public:
     // Truncates `path` unless `append`; RunError if it cannot be opened.
     explicit LammpsDump(std::string path, bool append = false);
     ~LammpsDump();
@@ -36,7 +36,7 @@ public:
 
     const std::string& path() const { return path_; }
 
-private:
+  private:
     std::string path_;
     std::FILE* file_ = nullptr;
 };

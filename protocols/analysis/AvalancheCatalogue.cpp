@@ -23,12 +23,12 @@ double medianOf(std::vector<double>& v) {
 }
 
 // Median and MAD of values[lo, hi).
-std::pair<double, double> medianMad(const std::vector<double>& values, std::size_t lo, std::size_t hi,
-                                    std::vector<double>& scratch) {
-    scratch.assign(values.begin() + static_cast<std::ptrdiff_t>(lo), values.begin() + static_cast<std::ptrdiff_t>(hi));
+std::pair<double, double> medianMad(const std::vector<double>& values, std::size_t lo,
+                                    std::size_t hi, std::vector<double>& scratch) {
+    scratch.assign(values.begin() + static_cast<std::ptrdiff_t>(lo),
+                   values.begin() + static_cast<std::ptrdiff_t>(hi));
     const double med = medianOf(scratch);
-    for (std::size_t i = 0; i < scratch.size(); ++i)
-        scratch[i] = std::abs(values[lo + i] - med);
+    for (std::size_t i = 0; i < scratch.size(); ++i) scratch[i] = std::abs(values[lo + i] - med);
     return {med, medianOf(scratch)};
 }
 
@@ -37,10 +37,12 @@ std::pair<double, double> medianMad(const std::vector<double>& values, std::size
 AvalancheCatalogue::AvalancheCatalogue(AvalancheOptions options) : options_(options) {
     if (!(options_.madFactor >= 0.0) || !std::isfinite(options_.madFactor))
         throw InputError("AvalancheCatalogue: madFactor must be >= 0");
-    if (options_.minIntervals == 0) throw InputError("AvalancheCatalogue: minIntervals must be >= 1");
+    if (options_.minIntervals == 0)
+        throw InputError("AvalancheCatalogue: minIntervals must be >= 1");
 }
 
-ComplianceSeries AvalancheCatalogue::compliance(std::span<const double> sigma, std::span<const double> eps,
+ComplianceSeries AvalancheCatalogue::compliance(std::span<const double> sigma,
+                                                std::span<const double> eps,
                                                 const AvalancheOptions& options) {
     const std::size_t n = sigma.size();
     if (eps.size() != n) throw InputError("AvalancheCatalogue: sigma and eps lengths differ");
@@ -49,7 +51,8 @@ ComplianceSeries AvalancheCatalogue::compliance(std::span<const double> sigma, s
         if (!std::isfinite(sigma[k]) || !std::isfinite(eps[k]))
             throw InputError("AvalancheCatalogue: non-finite sample " + std::to_string(k));
         if (k > 0 && !(sigma[k] > sigma[k - 1]))
-            throw InputError("AvalancheCatalogue: sigma must increase strictly (sample " + std::to_string(k) + ")");
+            throw InputError("AvalancheCatalogue: sigma must increase strictly (sample " +
+                             std::to_string(k) + ")");
     }
     ComplianceSeries out;
     const std::size_t m = n - 1;
@@ -67,7 +70,8 @@ ComplianceSeries AvalancheCatalogue::compliance(std::span<const double> sigma, s
     if (options.floorWindow == 0 || options.floorWindow >= m) {
         const auto [med, mad] = medianMad(out.compliance, 0, m, scratch);
         std::fill(out.baseline.begin(), out.baseline.end(), med);
-        std::fill(out.threshold.begin(), out.threshold.end(), med + options.madFactor * madToSigma * mad);
+        std::fill(out.threshold.begin(), out.threshold.end(),
+                  med + options.madFactor * madToSigma * mad);
     } else {
         const std::size_t half = options.floorWindow / 2;
         for (std::size_t k = 0; k < m; ++k) {
@@ -81,10 +85,11 @@ ComplianceSeries AvalancheCatalogue::compliance(std::span<const double> sigma, s
     return out;
 }
 
-ComplianceSeries AvalancheCatalogue::addSeries(std::span<const double> sigma, std::span<const double> eps,
-                                               double sigmaF) {
+ComplianceSeries AvalancheCatalogue::addSeries(std::span<const double> sigma,
+                                               std::span<const double> eps, double sigmaF) {
     ComplianceSeries c = compliance(sigma, eps, options_);
-    if (!(sigmaF > 0.0) || !std::isfinite(sigmaF)) sigmaF = *std::max_element(sigma.begin(), sigma.end());
+    if (!(sigmaF > 0.0) || !std::isfinite(sigmaF))
+        sigmaF = *std::max_element(sigma.begin(), sigma.end());
     if (!(sigmaF > 0.0)) throw InputError("AvalancheCatalogue: failure stress must be positive");
     const std::size_t m = c.compliance.size();
     std::size_t k = 0;
@@ -97,7 +102,8 @@ ComplianceSeries AvalancheCatalogue::addSeries(std::span<const double> sigma, st
         a.series = series_;
         a.firstInterval = k;
         while (k < m && c.compliance[k] > c.threshold[k]) {
-            const double excess = c.compliance[k] - (options_.subtractBaseline ? c.baseline[k] : 0.0);
+            const double excess =
+                c.compliance[k] - (options_.subtractBaseline ? c.baseline[k] : 0.0);
             a.size += c.sigmaMid[k] * excess * c.dSigma[k];
             a.duration += c.dSigma[k];
             a.peakCompliance = std::max(a.peakCompliance, c.compliance[k]);
@@ -115,7 +121,8 @@ ComplianceSeries AvalancheCatalogue::addSeries(std::span<const double> sigma, st
 std::vector<AvalancheBin> AvalancheCatalogue::binByDelta(std::span<const double> edges) const {
     if (edges.size() < 2) throw InputError("AvalancheCatalogue: need at least two bin edges");
     for (std::size_t j = 1; j < edges.size(); ++j)
-        if (!(edges[j] > edges[j - 1])) throw InputError("AvalancheCatalogue: bin edges must increase strictly");
+        if (!(edges[j] > edges[j - 1]))
+            throw InputError("AvalancheCatalogue: bin edges must increase strictly");
     const std::size_t bins = edges.size() - 1;
     std::vector<AvalancheBin> out(bins);
     std::vector<double> sum(bins, 0.0), sum2(bins, 0.0), dsum(bins, 0.0), smax(bins, 0.0);
@@ -142,7 +149,8 @@ std::vector<AvalancheBin> AvalancheCatalogue::binByDelta(std::span<const double>
         out[j].meanSize = sum[j] / c;
         out[j].maxSize = smax[j];
         if (out[j].count >= 2) {
-            const double var = std::max(0.0, (sum2[j] - c * out[j].meanSize * out[j].meanSize) / (c - 1.0));
+            const double var =
+                std::max(0.0, (sum2[j] - c * out[j].meanSize * out[j].meanSize) / (c - 1.0));
             out[j].meanSizeStdErr = std::sqrt(var / c);
         }
     }
@@ -150,7 +158,8 @@ std::vector<AvalancheBin> AvalancheCatalogue::binByDelta(std::span<const double>
 }
 
 std::vector<double> AvalancheCatalogue::uniformEdges(double low, double high, int bins) {
-    if (!(high > low) || bins < 1) throw InputError("AvalancheCatalogue: uniform edges need low < high, bins >= 1");
+    if (!(high > low) || bins < 1)
+        throw InputError("AvalancheCatalogue: uniform edges need low < high, bins >= 1");
     std::vector<double> e(static_cast<std::size_t>(bins) + 1);
     for (int j = 0; j <= bins; ++j) e[static_cast<std::size_t>(j)] = low + (high - low) * j / bins;
     return e;
@@ -190,8 +199,8 @@ ExponentialFit fitExponential(std::span<const double> delta, std::span<const dou
 
 namespace {
 
-void selectBins(std::span<const AvalancheBin> bins, double deltaMin, double deltaMax, std::vector<double>& x,
-                std::vector<double>& y) {
+void selectBins(std::span<const AvalancheBin> bins, double deltaMin, double deltaMax,
+                std::vector<double>& x, std::vector<double>& y) {
     for (const AvalancheBin& b : bins) {
         if (b.count == 0 || b.deltaMid < deltaMin || b.deltaMid > deltaMax) continue;
         x.push_back(b.deltaMid);
@@ -201,13 +210,15 @@ void selectBins(std::span<const AvalancheBin> bins, double deltaMin, double delt
 
 }  // namespace
 
-ExponentialFit fitMaxSizeExponential(std::span<const AvalancheBin> bins, double deltaMin, double deltaMax) {
+ExponentialFit fitMaxSizeExponential(std::span<const AvalancheBin> bins, double deltaMin,
+                                     double deltaMax) {
     std::vector<double> x, y;
     selectBins(bins, deltaMin, deltaMax, x, y);
     return fitExponential(x, y);
 }
 
-PowerLawFit fitMaxSizePowerLaw(std::span<const AvalancheBin> bins, double deltaMin, double deltaMax) {
+PowerLawFit fitMaxSizePowerLaw(std::span<const AvalancheBin> bins, double deltaMin,
+                               double deltaMax) {
     std::vector<double> x, y;
     selectBins(bins, deltaMin, deltaMax, x, y);
     return fitPowerLaw(x, y);

@@ -36,10 +36,10 @@
 namespace grains {
 
 struct AvalancheOptions {
-    double madFactor = 5.0;          // k in median + k * 1.4826 MAD
-    std::size_t floorWindow = 0;     // intervals in the rolling floor window; 0: whole series
-    std::size_t minIntervals = 1;    // shorter runs are not avalanches
-    bool subtractBaseline = false;   // S of c - baseline rather than of c
+    double madFactor = 5.0;         // k in median + k * 1.4826 MAD
+    std::size_t floorWindow = 0;    // intervals in the rolling floor window; 0: whole series
+    std::size_t minIntervals = 1;   // shorter runs are not avalanches
+    bool subtractBaseline = false;  // S of c - baseline rather than of c
 };
 
 // Per interval k: stress midpoint and width, compliance, floor.
@@ -48,38 +48,39 @@ struct ComplianceSeries {
 };
 
 struct Avalanche {
-    std::size_t series = 0;          // index of the series it came from
+    std::size_t series = 0;  // index of the series it came from
     std::size_t firstInterval = 0;
     std::size_t intervals = 0;
-    double sigmaOnset = 0.0;         // sigma_i
-    double duration = 0.0;           // Delta sigma
-    double size = 0.0;               // S
-    double delta = 0.0;              // 1 - sigma_i / sigma_f
+    double sigmaOnset = 0.0;  // sigma_i
+    double duration = 0.0;    // Delta sigma
+    double size = 0.0;        // S
+    double delta = 0.0;       // 1 - sigma_i / sigma_f
     double peakCompliance = 0.0;
 };
 
 // Empty bins hold count 0 and NaN statistics.
 struct AvalancheBin {
     double deltaLow = 0.0, deltaHigh = 0.0;
-    double deltaMid = 0.0;           // (deltaLow + deltaHigh) / 2, the abscissa of the fits
+    double deltaMid = 0.0;  // (deltaLow + deltaHigh) / 2, the abscissa of the fits
     double deltaMean = std::numeric_limits<double>::quiet_NaN();
     std::size_t count = 0;
     double meanSize = std::numeric_limits<double>::quiet_NaN();
-    double meanSizeStdErr = std::numeric_limits<double>::quiet_NaN();  // sd / sqrt(count), count >= 2
+    double meanSizeStdErr =
+        std::numeric_limits<double>::quiet_NaN();  // sd / sqrt(count), count >= 2
     double maxSize = std::numeric_limits<double>::quiet_NaN();
 };
 
 // S = A exp(-Delta / Delta*).
 struct ExponentialFit {
     double amplitude = 0.0, amplitudeStdErr = 0.0;
-    double deltaStar = 0.0, deltaStarStdErr = 0.0;   // delta method on the slope -1/Delta*
+    double deltaStar = 0.0, deltaStarStdErr = 0.0;  // delta method on the slope -1/Delta*
     double rSquaredLog = 0.0;
     double rmsLogResidual = 0.0;
     std::size_t points = 0;
 };
 
 class AvalancheCatalogue {
-public:
+  public:
     explicit AvalancheCatalogue(AvalancheOptions options = {});
 
     // sigma strictly increasing, eps the strain at each sigma; sigmaF <= 0 or NaN: max(sigma).
@@ -98,7 +99,7 @@ public:
     static std::vector<double> uniformEdges(double low, double high, int bins);
     static std::vector<double> logEdges(double low, double high, int bins);
 
-private:
+  private:
     AvalancheOptions options_;
     std::vector<Avalanche> avalanches_;
     std::size_t series_ = 0;
@@ -107,7 +108,9 @@ private:
 // S = A exp(-Delta / Delta*) in log space over points with S > 0.
 ExponentialFit fitExponential(std::span<const double> delta, std::span<const double> size);
 // Fits of S_max against deltaMid over the non-empty bins with deltaMin <= deltaMid <= deltaMax.
-ExponentialFit fitMaxSizeExponential(std::span<const AvalancheBin> bins, double deltaMin, double deltaMax);
-PowerLawFit fitMaxSizePowerLaw(std::span<const AvalancheBin> bins, double deltaMin, double deltaMax);
+ExponentialFit fitMaxSizeExponential(std::span<const AvalancheBin> bins, double deltaMin,
+                                     double deltaMax);
+PowerLawFit fitMaxSizePowerLaw(std::span<const AvalancheBin> bins, double deltaMin,
+                               double deltaMax);
 
 }  // namespace grains

@@ -37,8 +37,9 @@ LoopModulus loopModulus(const OscillationRecord& record, std::size_t samplesPerC
     std::size_t first = 0;
     if (samplesPerCycle > 0) {
         if (samplesPerCycle > n)
-            throw InputError("DamageModulus: record holds " + std::to_string(n) + " samples, less than one cycle (" +
-                             std::to_string(samplesPerCycle) + ")");
+            throw InputError("DamageModulus: record holds " + std::to_string(n) +
+                             " samples, less than one cycle (" + std::to_string(samplesPerCycle) +
+                             ")");
         first = n - samplesPerCycle;
         n = samplesPerCycle;
     }
@@ -79,15 +80,18 @@ double DamageModulus::intactModulus(std::span<const LoopModulus> sorted, std::si
     return fitLine(x, y).coefficients(0);
 }
 
-std::vector<LoopModulus> DamageModulus::addSample(std::span<const OscillationRecord> levels, double sigmaF) {
+std::vector<LoopModulus> DamageModulus::addSample(std::span<const OscillationRecord> levels,
+                                                  double sigmaF) {
     if (levels.empty()) throw InputError("DamageModulus: a sample needs at least one level");
-    if (!(sigmaF > 0.0) || !std::isfinite(sigmaF)) throw InputError("DamageModulus: failure stress must be positive");
+    if (!(sigmaF > 0.0) || !std::isfinite(sigmaF))
+        throw InputError("DamageModulus: failure stress must be positive");
     if (!moduli_.empty() && levels.size() != moduli_.front().size())
-        throw InputError("DamageModulus: sample has " + std::to_string(levels.size()) + " levels, earlier ones " +
-                         std::to_string(moduli_.front().size()));
+        throw InputError("DamageModulus: sample has " + std::to_string(levels.size()) +
+                         " levels, earlier ones " + std::to_string(moduli_.front().size()));
     std::vector<LoopModulus> m;
     for (const OscillationRecord& r : levels) m.push_back(loopModulus(r, options_.samplesPerCycle));
-    std::sort(m.begin(), m.end(), [](const LoopModulus& a, const LoopModulus& b) { return a.level < b.level; });
+    std::sort(m.begin(), m.end(),
+              [](const LoopModulus& a, const LoopModulus& b) { return a.level < b.level; });
     const double g0 = intactModulus(m, options_.g0Levels);
     if (!(g0 > 0.0)) throw InputError("DamageModulus: extrapolated G_0 is not positive");
     moduli_.push_back(m);
@@ -115,7 +119,8 @@ DamageCurve DamageModulus::curve() const {
         }
         DamageLevel level;
         level.samples = moduli_.size();
-        const MeanError ms = meanError(sigma), md = meanError(delta), mg = meanError(g), mdam = meanError(d);
+        const MeanError ms = meanError(sigma), md = meanError(delta), mg = meanError(g),
+                        mdam = meanError(d);
         level.sigma = ms.mean;
         level.sigmaStdErr = ms.stdErr;
         level.delta = md.mean;

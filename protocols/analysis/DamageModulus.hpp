@@ -32,14 +32,15 @@ struct OscillationRecord {
 
 struct LoopModulus {
     double level = 0.0;
-    double modulus = 0.0;          // G
-    double modulusStdErr = 0.0;    // from the line fit (samples along a loop are not independent)
+    double modulus = 0.0;        // G
+    double modulusStdErr = 0.0;  // from the line fit (samples along a loop are not independent)
     double rSquared = 0.0;
-    std::size_t samples = 0;       // samples in the loop used
+    std::size_t samples = 0;  // samples in the loop used
 };
 
 struct DamageModulusOptions {
-    std::size_t samplesPerCycle = 0;   // > 0: use the last samplesPerCycle samples; 0: the whole record
+    std::size_t samplesPerCycle =
+        0;  // > 0: use the last samplesPerCycle samples; 0: the whole record
     std::size_t g0Levels = 3;
 };
 
@@ -63,7 +64,7 @@ struct DamageCurve {
 LoopModulus loopModulus(const OscillationRecord& record, std::size_t samplesPerCycle = 0);
 
 class DamageModulus {
-public:
+  public:
     explicit DamageModulus(DamageModulusOptions options = {});
 
     // One sample's levels (any order; sorted by level) and its failure stress. Every sample
@@ -75,7 +76,7 @@ public:
     // G_0 of one sample from its level-sorted moduli (see header comment).
     static double intactModulus(std::span<const LoopModulus> sorted, std::size_t g0Levels);
 
-private:
+  private:
     DamageModulusOptions options_;
     std::vector<std::vector<LoopModulus>> moduli_;
     std::vector<double> g0_, sigmaF_;

@@ -12,9 +12,13 @@
 
 namespace grains {
 
-double LinearFit::standardError(Eigen::Index i) const { return std::sqrt(covariance(i, i)); }
+double LinearFit::standardError(Eigen::Index i) const {
+    return std::sqrt(covariance(i, i));
+}
 
-double LinearFit::halfWidth95(Eigen::Index i) const { return studentT975(dof) * standardError(i); }
+double LinearFit::halfWidth95(Eigen::Index i) const {
+    return studentT975(dof) * standardError(i);
+}
 
 LinearFit fitLinear(const Eigen::MatrixXd& design, const Eigen::VectorXd& y) {
     const Eigen::Index n = design.rows();

@@ -10,12 +10,12 @@
 namespace grains {
 
 struct LinearFit {
-    Eigen::VectorXd coefficients;   // beta minimising |X beta - y|^2
-    Eigen::MatrixXd covariance;     // s^2 (X^T X)^-1, s^2 = rss / dof (zero when dof = 0)
+    Eigen::VectorXd coefficients;  // beta minimising |X beta - y|^2
+    Eigen::MatrixXd covariance;    // s^2 (X^T X)^-1, s^2 = rss / dof (zero when dof = 0)
     double residualSumSquares = 0.0;
-    double rSquared = 0.0;          // 1 - rss / tss about the mean of y (1 when tss = 0)
+    double rSquared = 0.0;  // 1 - rss / tss about the mean of y (1 when tss = 0)
     std::size_t points = 0;
-    std::size_t dof = 0;            // points - parameters
+    std::size_t dof = 0;  // points - parameters
 
     double standardError(Eigen::Index i) const;
     // Half width of the two-sided 95% confidence interval of coefficient i (Student t).

@@ -31,19 +31,24 @@ MeanStdErr meanStdErr(const std::vector<double>& v) {
 }  // namespace
 
 LoadCurveStatistics::LoadCurveStatistics(LoadCurveOptions options) : options_(options) {
-    if (options_.smoothingWindow == 0) throw InputError("LoadCurveStatistics: smoothingWindow must be >= 1");
+    if (options_.smoothingWindow == 0)
+        throw InputError("LoadCurveStatistics: smoothingWindow must be >= 1");
     if (!(options_.steadyFraction > 0.0) || !(options_.steadyFraction <= 1.0))
         throw InputError("LoadCurveStatistics: steadyFraction must be in (0, 1]");
 }
 
-LoadCurvePeak LoadCurveStatistics::analyse(std::span<const double> eps, std::span<const double> sigma,
-                                           std::span<const double> epsV, const LoadCurveOptions& options) {
+LoadCurvePeak LoadCurveStatistics::analyse(std::span<const double> eps,
+                                           std::span<const double> sigma,
+                                           std::span<const double> epsV,
+                                           const LoadCurveOptions& options) {
     const std::size_t n = eps.size();
     if (sigma.size() != n) throw InputError("LoadCurveStatistics: eps and sigma lengths differ");
-    if (!epsV.empty() && epsV.size() != n) throw InputError("LoadCurveStatistics: eps_v length differs");
+    if (!epsV.empty() && epsV.size() != n)
+        throw InputError("LoadCurveStatistics: eps_v length differs");
     if (n < 3) throw InputError("LoadCurveStatistics: a series needs at least 3 samples");
     for (std::size_t k = 0; k < n; ++k) {
-        if (!std::isfinite(eps[k]) || !std::isfinite(sigma[k]) || (!epsV.empty() && !std::isfinite(epsV[k])))
+        if (!std::isfinite(eps[k]) || !std::isfinite(sigma[k]) ||
+            (!epsV.empty() && !std::isfinite(epsV[k])))
             throw InputError("LoadCurveStatistics: non-finite sample " + std::to_string(k));
         if (k > 0 && eps[k] < eps[k - 1])
             throw InputError("LoadCurveStatistics: eps decreases at sample " + std::to_string(k));
@@ -83,7 +88,8 @@ LoadCurvePeak LoadCurveStatistics::analyse(std::span<const double> eps, std::spa
     return out;
 }
 
-LoadCurvePeak LoadCurveStatistics::addSeries(std::span<const double> eps, std::span<const double> sigma,
+LoadCurvePeak LoadCurveStatistics::addSeries(std::span<const double> eps,
+                                             std::span<const double> sigma,
                                              std::span<const double> epsVolumetric) {
     peaks_.push_back(analyse(eps, sigma, epsVolumetric, options_));
     return peaks_.back();

@@ -17,8 +17,8 @@
 namespace grains {
 
 struct LoadCurveOptions {
-    std::size_t smoothingWindow = 5;   // samples; 1 = no smoothing; even values are rounded up
-    double steadyFraction = 0.2;       // of the strain range, at its end
+    std::size_t smoothingWindow = 5;  // samples; 1 = no smoothing; even values are rounded up
+    double steadyFraction = 0.2;      // of the strain range, at its end
 };
 
 struct LoadCurvePeak {
@@ -28,7 +28,7 @@ struct LoadCurvePeak {
     double epsVolumetricF = std::numeric_limits<double>::quiet_NaN();  // NaN without eps_v
     double steadySigma = 0.0;
     double steadyEpsVolumetric = std::numeric_limits<double>::quiet_NaN();
-    double drop = 0.0;                 // sigmaF - steadySigma
+    double drop = 0.0;  // sigmaF - steadySigma
     std::size_t steadySamples = 0;
 };
 
@@ -43,7 +43,7 @@ struct LoadCurveSummary {
 };
 
 class LoadCurveStatistics {
-public:
+  public:
     explicit LoadCurveStatistics(LoadCurveOptions options = {});
 
     // eps non-decreasing with eps.back() > eps.front(); epsVolumetric empty or of the same
@@ -51,12 +51,13 @@ public:
     LoadCurvePeak addSeries(std::span<const double> eps, std::span<const double> sigma,
                             std::span<const double> epsVolumetric = {});
     static LoadCurvePeak analyse(std::span<const double> eps, std::span<const double> sigma,
-                                 std::span<const double> epsVolumetric, const LoadCurveOptions& options);
+                                 std::span<const double> epsVolumetric,
+                                 const LoadCurveOptions& options);
 
     const std::vector<LoadCurvePeak>& peaks() const { return peaks_; }
     LoadCurveSummary summary() const;
 
-private:
+  private:
     LoadCurveOptions options_;
     std::vector<LoadCurvePeak> peaks_;
 };

@@ -9,7 +9,8 @@
 namespace grains {
 
 double frictionAngleDeg(double mu) {
-    if (!(mu >= 0.0) || !std::isfinite(mu)) throw InputError("MohrCoulomb: friction coefficient must be >= 0");
+    if (!(mu >= 0.0) || !std::isfinite(mu))
+        throw InputError("MohrCoulomb: friction coefficient must be >= 0");
     return std::atan(mu) * 180.0 / std::numbers::pi;
 }
 

@@ -7,13 +7,13 @@ namespace grains {
 
 struct MohrCoulomb {
     double mu = 0.0;
-    double phiDeg = 0.0;              // atan(mu)
-    double thetaLowDeg = 45.0;        // 45 + phi/2
-    double thetaHighDeg = 135.0;      // 135 - phi/2
-    double thetaPeak1Deg = 0.0;       // measured maxima, ordered
+    double phiDeg = 0.0;          // atan(mu)
+    double thetaLowDeg = 45.0;    // 45 + phi/2
+    double thetaHighDeg = 135.0;  // 135 - phi/2
+    double thetaPeak1Deg = 0.0;   // measured maxima, ordered
     double thetaPeak2Deg = 0.0;
-    double deviation1Deg = 0.0;       // thetaPeak1 - thetaLow
-    double deviation2Deg = 0.0;       // thetaPeak2 - thetaHigh
+    double deviation1Deg = 0.0;  // thetaPeak1 - thetaLow
+    double deviation2Deg = 0.0;  // thetaPeak2 - thetaHigh
 };
 
 // Throws InputError for a negative or non-finite mu.

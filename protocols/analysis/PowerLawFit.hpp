@@ -11,13 +11,13 @@
 namespace grains {
 
 struct PowerLawFit {
-    double amplitude = 0.0;         // A
-    double exponent = 0.0;          // nu (or alpha): y ~ x^-exponent
+    double amplitude = 0.0;  // A
+    double exponent = 0.0;   // nu (or alpha): y ~ x^-exponent
     double exponentStdErr = 0.0;
-    double exponentLow95 = 0.0;     // exponent -/+ t_{0.975, n-2} * stderr
+    double exponentLow95 = 0.0;  // exponent -/+ t_{0.975, n-2} * stderr
     double exponentHigh95 = 0.0;
-    double rSquaredLog = 0.0;       // R^2 of ln y against ln x
-    double rmsLogResidual = 0.0;    // sqrt(rss / n) in ln y
+    double rSquaredLog = 0.0;     // R^2 of ln y against ln x
+    double rmsLogResidual = 0.0;  // sqrt(rss / n) in ln y
     std::size_t points = 0;
 };
 

@@ -66,7 +66,8 @@ struct StrainCorrelation::Plans {
         backward = fftw_plan_dft_c2r_2d(ny, nx, spectrum, real, FFTW_ESTIMATE);
         fftw_free(real);
         fftw_free(spectrum);
-        if (!forward || !backward) throw InputError("StrainCorrelation: FFTW could not plan the grid");
+        if (!forward || !backward)
+            throw InputError("StrainCorrelation: FFTW could not plan the grid");
     }
     ~Plans() {
         const std::lock_guard<std::mutex> lock(fftwPlannerMutex());
@@ -77,7 +78,8 @@ struct StrainCorrelation::Plans {
     Plans& operator=(const Plans&) = delete;
 };
 
-StrainCorrelation::StrainCorrelation(int nx, int ny, double lx, double ly, StrainCorrelationOptions options)
+StrainCorrelation::StrainCorrelation(int nx, int ny, double lx, double ly,
+                                     StrainCorrelationOptions options)
     : nx_(nx), ny_(ny), lx_(lx), ly_(ly), options_(options) {
     if (nx < 2 || ny < 2) throw InputError("StrainCorrelation: grid must be at least 2 x 2");
     if (!(lx > 0.0) || !(ly > 0.0) || !std::isfinite(lx) || !std::isfinite(ly))
@@ -89,8 +91,8 @@ StrainCorrelation::StrainCorrelation(int nx, int ny, double lx, double ly, Strai
 void StrainCorrelation::add(std::span<const double> field) {
     const std::size_t n = sumCov_.size();
     if (field.size() != n)
-        throw InputError("StrainCorrelation: field has " + std::to_string(field.size()) + " values, grid has " +
-                         std::to_string(n));
+        throw InputError("StrainCorrelation: field has " + std::to_string(field.size()) +
+                         " values, grid has " + std::to_string(n));
     double mean = 0.0;
     for (double f : field) {
         if (!std::isfinite(f)) throw InputError("StrainCorrelation: non-finite value in field");
@@ -100,7 +102,8 @@ void StrainCorrelation::add(std::span<const double> field) {
 
     const std::size_t m = static_cast<std::size_t>(ny_) * static_cast<std::size_t>(nx_ / 2 + 1);
     const std::unique_ptr<double, decltype(&fftw_free)> real(fftw_alloc_real(n), &fftw_free);
-    const std::unique_ptr<fftw_complex, decltype(&fftw_free)> spectrum(fftw_alloc_complex(m), &fftw_free);
+    const std::unique_ptr<fftw_complex, decltype(&fftw_free)> spectrum(fftw_alloc_complex(m),
+                                                                       &fftw_free);
     for (std::size_t i = 0; i < n; ++i) real.get()[i] = field[i] - mean;
     fftw_execute_dft_r2c(plans_->forward, real.get(), spectrum.get());
     for (std::size_t k = 0; k < m; ++k) {
@@ -128,12 +131,14 @@ void StrainCorrelation::add(std::span<const double> field) {
 
 void StrainCorrelation::add(const StrainField& field) {
     if (field.nx != nx_ || field.ny != ny_)
-        throw InputError("StrainCorrelation: strain field grid does not match the correlation grid");
+        throw InputError(
+            "StrainCorrelation: strain field grid does not match the correlation grid");
     add(std::span<const double>(field.shear));
 }
 
 void StrainCorrelation::requireData() const {
-    if (count_ == 0 || !(sumVar_ > 0.0)) throw InputError("StrainCorrelation: no field with variance added");
+    if (count_ == 0 || !(sumVar_ > 0.0))
+        throw InputError("StrainCorrelation: no field with variance added");
 }
 
 CorrelationMap StrainCorrelation::map() const {
@@ -148,8 +153,10 @@ CorrelationMap StrainCorrelation::map() const {
         const int sy = (iy - ny_ / 2 + ny_) % ny_;
         for (int ix = 0; ix < nx_; ++ix) {
             const int sx = (ix - nx_ / 2 + nx_) % nx_;
-            out.values[static_cast<std::size_t>(iy) * static_cast<std::size_t>(nx_) + static_cast<std::size_t>(ix)] =
-                sumCov_[static_cast<std::size_t>(sy) * static_cast<std::size_t>(nx_) + static_cast<std::size_t>(sx)] /
+            out.values[static_cast<std::size_t>(iy) * static_cast<std::size_t>(nx_) +
+                       static_cast<std::size_t>(ix)] =
+                sumCov_[static_cast<std::size_t>(sy) * static_cast<std::size_t>(nx_) +
+                        static_cast<std::size_t>(sx)] /
                 sumVar_;
         }
     }
@@ -207,10 +214,12 @@ AngularProfile StrainCorrelation::angularProfile(double rMin, double rMax, int n
 
 std::vector<double> StrainCorrelation::logRadii(double rMin, double rMax, int points) const {
     if (!(rMin > 0.0) || !(rMax > rMin) || points < 3)
-        throw InputError("StrainCorrelation: power-law range needs 0 < rMin < rMax and >= 3 points");
+        throw InputError(
+            "StrainCorrelation: power-law range needs 0 < rMin < rMax and >= 3 points");
     std::vector<double> radii(static_cast<std::size_t>(points));
     for (int k = 0; k < points; ++k)
-        radii[static_cast<std::size_t>(k)] = rMin * std::pow(rMax / rMin, static_cast<double>(k) / (points - 1));
+        radii[static_cast<std::size_t>(k)] =
+            rMin * std::pow(rMax / rMin, static_cast<double>(k) / (points - 1));
     return radii;
 }
 
@@ -231,14 +240,16 @@ double meanSign(const std::vector<double>& c) {
 
 }  // namespace
 
-PowerLawFit StrainCorrelation::fitPowerLaw(double thetaDeg, double rMin, double rMax, int points) const {
+PowerLawFit StrainCorrelation::fitPowerLaw(double thetaDeg, double rMin, double rMax,
+                                           int points) const {
     const std::vector<double> radii = logRadii(rMin, rMax, points);
     const RadialProfile cut = radialCut(thetaDeg, radii);
     return signedPowerLaw(radii, cut.c, meanSign(cut.c));
 }
 
-PowerLawBootstrap StrainCorrelation::bootstrapPowerLaw(double thetaDeg, double rMin, double rMax, int points,
-                                                       int resamples, std::uint64_t seed) const {
+PowerLawBootstrap StrainCorrelation::bootstrapPowerLaw(double thetaDeg, double rMin, double rMax,
+                                                       int points, int resamples,
+                                                       std::uint64_t seed) const {
     if (!options_.keepFields) throw InputError("StrainCorrelation: bootstrap needs keepFields");
     if (resamples < 2) throw InputError("StrainCorrelation: bootstrap needs at least 2 resamples");
     const std::vector<double> radii = logRadii(rMin, rMax, points);
@@ -255,7 +266,8 @@ PowerLawBootstrap StrainCorrelation::bootstrapPowerLaw(double thetaDeg, double r
     for (std::size_t f = 0; f < fields; ++f) {
         weight[f] = options_.normalizeEachField ? 1.0 / fieldVar_[f] : 1.0;
         for (std::size_t k = 0; k < radii.size(); ++k)
-            cuts[f][k] = bilinear(fieldCov_[f], nx_, ny_, radii[k] * cx / hx(), radii[k] * sy / hy());
+            cuts[f][k] =
+                bilinear(fieldCov_[f], nx_, ny_, radii[k] * cx / hx(), radii[k] * sy / hy());
     }
     std::mt19937_64 rng(seed);
     std::uniform_int_distribution<std::size_t> pick(0, fields - 1);
@@ -278,7 +290,8 @@ PowerLawBootstrap StrainCorrelation::bootstrapPowerLaw(double thetaDeg, double r
         }
     }
     out.resamples = exponents.size();
-    if (exponents.size() < 2) throw InputError("StrainCorrelation: bootstrap produced fewer than 2 fits");
+    if (exponents.size() < 2)
+        throw InputError("StrainCorrelation: bootstrap produced fewer than 2 fits");
     double mean = 0.0;
     for (double e : exponents) mean += e;
     mean /= static_cast<double>(exponents.size());
@@ -364,9 +377,11 @@ TwoPeakFit fitTwoGaussianPeaks(const AngularProfile& profile) {
     }
     std::vector<std::size_t> maxima;
     for (std::size_t j = 0; j < n; ++j)
-        if (smooth[j] >= smooth[(j + n - 1) % n] && smooth[j] > smooth[(j + 1) % n]) maxima.push_back(j);
+        if (smooth[j] >= smooth[(j + n - 1) % n] && smooth[j] > smooth[(j + 1) % n])
+            maxima.push_back(j);
     if (maxima.empty()) throw InputError("fitTwoGaussianPeaks: profile has no maximum");
-    std::sort(maxima.begin(), maxima.end(), [&](std::size_t a, std::size_t b) { return smooth[a] > smooth[b]; });
+    std::sort(maxima.begin(), maxima.end(),
+              [&](std::size_t a, std::size_t b) { return smooth[a] > smooth[b]; });
     const double m1 = theta[maxima[0]];
     double m2 = m1 + 90.0;
     for (std::size_t k = 1; k < maxima.size(); ++k) {
@@ -414,10 +429,11 @@ TwoPeakFit fitTwoGaussianPeaks(const AngularProfile& profile) {
         se = cov.diagonal().cwiseMax(0.0).cwiseSqrt();
     }
     fit.baseline = p(0);
-    fit.converged = p.allFinite() && (status == Eigen::LevenbergMarquardtSpace::RelativeReductionTooSmall ||
-                                      status == Eigen::LevenbergMarquardtSpace::RelativeErrorTooSmall ||
-                                      status == Eigen::LevenbergMarquardtSpace::RelativeErrorAndReductionTooSmall ||
-                                      status == Eigen::LevenbergMarquardtSpace::CosinusTooSmall);
+    fit.converged = p.allFinite() &&
+                    (status == Eigen::LevenbergMarquardtSpace::RelativeReductionTooSmall ||
+                     status == Eigen::LevenbergMarquardtSpace::RelativeErrorTooSmall ||
+                     status == Eigen::LevenbergMarquardtSpace::RelativeErrorAndReductionTooSmall ||
+                     status == Eigen::LevenbergMarquardtSpace::CosinusTooSmall);
     struct Peak {
         double theta, se, amplitude, width;
     };

@@ -70,16 +70,16 @@ struct Cos4Fit {
 // Exponent of C(r) ~ r^-nu from resampling whole fields with replacement: the spread
 // includes the field-to-field scatter that the per-point least-squares error ignores.
 struct PowerLawBootstrap {
-    PowerLawFit fit;                  // on all fields
+    PowerLawFit fit;  // on all fields
     double exponentMean = 0.0;
-    double exponentStdDev = 0.0;      // over resamples: the standard error
-    double exponentLow95 = 0.0;       // 2.5% and 97.5% percentiles of the resamples
+    double exponentStdDev = 0.0;  // over resamples: the standard error
+    double exponentLow95 = 0.0;   // 2.5% and 97.5% percentiles of the resamples
     double exponentHigh95 = 0.0;
-    std::size_t resamples = 0;        // resamples that gave a fit
+    std::size_t resamples = 0;  // resamples that gave a fit
 };
 
 class StrainCorrelation {
-public:
+  public:
     StrainCorrelation(int nx, int ny, double lx, double ly, StrainCorrelationOptions options = {});
 
     // One field, row-major (index iy * nx + ix). Throws InputError on a wrong length, a
@@ -111,14 +111,14 @@ public:
     PowerLawBootstrap bootstrapPowerLaw(double thetaDeg, double rMin, double rMax, int points = 20,
                                         int resamples = 400, std::uint64_t seed = 1) const;
 
-private:
+  private:
     struct Plans;
     int nx_, ny_;
     double lx_, ly_;
     StrainCorrelationOptions options_;
-    std::shared_ptr<const Plans> plans_;   // immutable after creation: copies share them
-    std::vector<double> sumCov_;           // sum_f w_f cov_f (uncentred indices)
-    double sumVar_ = 0.0;                  // sum_f w_f cov_f(0)
+    std::shared_ptr<const Plans> plans_;  // immutable after creation: copies share them
+    std::vector<double> sumCov_;          // sum_f w_f cov_f (uncentred indices)
+    double sumVar_ = 0.0;                 // sum_f w_f cov_f(0)
     std::size_t count_ = 0;
     std::vector<std::vector<float>> fieldCov_;  // per-field cov_f (keepFields)
     std::vector<double> fieldVar_;

@@ -16,7 +16,7 @@ namespace {
 // sees every neighbour in its own and the adjacent cells.
 struct CellList {
     int cx = 1, cy = 1;
-    std::vector<std::size_t> offset;   // cx * cy + 1 entries
+    std::vector<std::size_t> offset;  // cx * cy + 1 entries
     std::vector<std::size_t> members;
 
     CellList(std::span<const Eigen::Vector2d> x, const Eigen::Vector2d& box, double cutoff) {
@@ -40,7 +40,8 @@ struct CellList {
         const double wy = p.y() / box.y() - std::floor(p.y() / box.y());
         const int ix = std::min(cx - 1, static_cast<int>(wx * cx));
         const int iy = std::min(cy - 1, static_cast<int>(wy * cy));
-        return static_cast<std::size_t>(iy) * static_cast<std::size_t>(cx) + static_cast<std::size_t>(ix);
+        return static_cast<std::size_t>(iy) * static_cast<std::size_t>(cx) +
+               static_cast<std::size_t>(ix);
     }
 };
 
@@ -59,13 +60,15 @@ int neighbourCells(int c, int n, int out[3]) {
 void validate(const ParticleInterval& in) {
     const std::size_t n = in.start.size();
     if (in.end.size() != n || in.radius.size() != n)
-        throw InputError("StrainField: start, end and radius lengths differ (" + std::to_string(n) + ", " +
-                         std::to_string(in.end.size()) + ", " + std::to_string(in.radius.size()) + ")");
+        throw InputError("StrainField: start, end and radius lengths differ (" + std::to_string(n) +
+                         ", " + std::to_string(in.end.size()) + ", " +
+                         std::to_string(in.radius.size()) + ")");
     if (n < 3) throw InputError("StrainField: need at least 3 particles");
     const auto positive = [](const Eigen::Vector2d& v) {
         return std::isfinite(v.x()) && std::isfinite(v.y()) && v.x() > 0.0 && v.y() > 0.0;
     };
-    if (!positive(in.boxStart) || !positive(in.boxEnd)) throw InputError("StrainField: box lengths must be positive");
+    if (!positive(in.boxStart) || !positive(in.boxEnd))
+        throw InputError("StrainField: box lengths must be positive");
     for (std::size_t i = 0; i < n; ++i) {
         if (!(in.radius[i] > 0.0) || !std::isfinite(in.radius[i]))
             throw InputError("StrainField: radius " + std::to_string(i) + " is not positive");
@@ -84,13 +87,16 @@ StrainField computeStrainField(const ParticleInterval& in, const StrainFieldOpti
     double w = options.width;
     if (w == 0.0) w = 4.0 * *std::min_element(in.radius.begin(), in.radius.end());
     if (!(w > 0.0) || !std::isfinite(w)) throw InputError("StrainField: width must be positive");
-    if (!(options.cutoffFactor > 0.0)) throw InputError("StrainField: cutoffFactor must be positive");
+    if (!(options.cutoffFactor > 0.0))
+        throw InputError("StrainField: cutoffFactor must be positive");
     const double cutoff = options.cutoffFactor * w;
     if (!(cutoff < 0.5 * box.minCoeff()))
         throw InputError("StrainField: cutoff " + std::to_string(cutoff) + " reaches half the box");
     const double spacing = options.spacing > 0.0 ? options.spacing : 0.5 * w;
-    const int nx = options.nx > 0 ? options.nx : std::max(1, static_cast<int>(std::lround(box.x() / spacing)));
-    const int ny = options.ny > 0 ? options.ny : std::max(1, static_cast<int>(std::lround(box.y() / spacing)));
+    const int nx =
+        options.nx > 0 ? options.nx : std::max(1, static_cast<int>(std::lround(box.x() / spacing)));
+    const int ny =
+        options.ny > 0 ? options.ny : std::max(1, static_cast<int>(std::lround(box.y() / spacing)));
     if (options.nx < 0 || options.ny < 0) throw InputError("StrainField: negative grid size");
 
     StrainField field;
@@ -100,7 +106,8 @@ StrainField computeStrainField(const ParticleInterval& in, const StrainFieldOpti
     field.ly = box.y();
     field.width = w;
     field.affineSubtracted = options.subtractAffine;
-    field.boxStrain = Eigen::Vector2d(in.boxEnd.x() / box.x() - 1.0, in.boxEnd.y() / box.y() - 1.0).asDiagonal();
+    field.boxStrain =
+        Eigen::Vector2d(in.boxEnd.x() / box.x() - 1.0, in.boxEnd.y() / box.y() - 1.0).asDiagonal();
     const std::size_t nodes = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
     field.exx.assign(nodes, 0.0);
     field.eyy.assign(nodes, 0.0);
@@ -115,7 +122,8 @@ StrainField computeStrainField(const ParticleInterval& in, const StrainFieldOpti
         area[i] = std::numbers::pi * in.radius[i] * in.radius[i];
     }
     const CellList cells(in.start, box, cutoff);
-    const Eigen::Matrix2d addBack = options.subtractAffine ? Eigen::Matrix2d::Zero() : field.boxStrain;
+    const Eigen::Matrix2d addBack =
+        options.subtractAffine ? Eigen::Matrix2d::Zero() : field.boxStrain;
     const double cutoff2 = cutoff * cutoff;
     const double inv2w2 = 1.0 / (2.0 * w * w);
     const double hx = field.hx(), hy = field.hy();
@@ -144,7 +152,8 @@ StrainField computeStrainField(const ParticleInterval& in, const StrainFieldOpti
                 for (int a = 0; a < ky; ++a) {
                     for (int b = 0; b < kx; ++b) {
                         const std::size_t c =
-                            static_cast<std::size_t>(ncy[a]) * static_cast<std::size_t>(cells.cx) + static_cast<std::size_t>(ncx[b]);
+                            static_cast<std::size_t>(ncy[a]) * static_cast<std::size_t>(cells.cx) +
+                            static_cast<std::size_t>(ncx[b]);
                         for (std::size_t m = cells.offset[c]; m < cells.offset[c + 1]; ++m) {
                             const std::size_t i = cells.members[m];
                             Eigen::Vector2d d = in.start[i] - g;

@@ -29,17 +29,17 @@ struct ParticleInterval {
     std::span<const Eigen::Vector2d> start;
     std::span<const Eigen::Vector2d> end;
     std::span<const double> radius;
-    Eigen::Vector2d boxStart{0.0, 0.0};   // (Lx, Ly) at the start
-    Eigen::Vector2d boxEnd{0.0, 0.0};     // (Lx, Ly) at the end
+    Eigen::Vector2d boxStart{0.0, 0.0};  // (Lx, Ly) at the start
+    Eigen::Vector2d boxEnd{0.0, 0.0};    // (Lx, Ly) at the end
 };
 
 struct StrainFieldOptions {
-    double width = 0.0;          // Gaussian standard deviation w; 0: 2 small diameters (4 R_min)
-    double cutoffFactor = 3.0;   // neighbours within cutoffFactor * w (weight e^-4.5 = 1% there)
-    double spacing = 0.0;        // target grid spacing; 0: w / 2 (one small diameter by default)
-    int nx = 0;                  // grid size; 0: round(Lx / spacing)
+    double width = 0.0;         // Gaussian standard deviation w; 0: 2 small diameters (4 R_min)
+    double cutoffFactor = 3.0;  // neighbours within cutoffFactor * w (weight e^-4.5 = 1% there)
+    double spacing = 0.0;       // target grid spacing; 0: w / 2 (one small diameter by default)
+    int nx = 0;                 // grid size; 0: round(Lx / spacing)
     int ny = 0;
-    bool subtractAffine = false; // remove the box strain E_box (leave the nonaffine part)
+    bool subtractAffine = false;  // remove the box strain E_box (leave the nonaffine part)
 };
 
 // Nodes at ((ix + 1/2) hx, (iy + 1/2) hy) of the start box, stored row-major: index
@@ -48,24 +48,26 @@ struct StrainFieldOptions {
 struct StrainField {
     int nx = 0;
     int ny = 0;
-    double lx = 0.0;             // start box lengths
+    double lx = 0.0;  // start box lengths
     double ly = 0.0;
-    double width = 0.0;          // w used
+    double width = 0.0;                                   // w used
     Eigen::Matrix2d boxStrain = Eigen::Matrix2d::Zero();  // E_box of the interval
     bool affineSubtracted = false;
     std::vector<double> exx, eyy, exy;
-    std::vector<double> shear;   // (exx - eyy) / 2
+    std::vector<double> shear;  // (exx - eyy) / 2
     std::size_t degenerateNodes = 0;
 
     double hx() const { return lx / nx; }
     double hy() const { return ly / ny; }
     std::size_t index(int ix, int iy) const {
-        return static_cast<std::size_t>(iy) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(ix);
+        return static_cast<std::size_t>(iy) * static_cast<std::size_t>(nx) +
+               static_cast<std::size_t>(ix);
     }
 };
 
 // Throws InputError on mismatched lengths, fewer than 3 particles, non-positive box
 // lengths, radii or width, or a cutoff reaching half the box.
-StrainField computeStrainField(const ParticleInterval& interval, const StrainFieldOptions& options = {});
+StrainField computeStrainField(const ParticleInterval& interval,
+                               const StrainFieldOptions& options = {});
 
 }  // namespace grains

@@ -11,7 +11,8 @@
 
 namespace grains {
 
-void printSeriesCsv(const std::string& file, std::int64_t sample, std::int64_t point, std::ostream& out) {
+void printSeriesCsv(const std::string& file, std::int64_t sample, std::int64_t point,
+                    std::ostream& out) {
     if (!std::filesystem::exists(file)) throw InputError(file + ": no such file");
     Hdf5File f(file, Hdf5File::Mode::ReadOnly);
     if (!f.hasAttribute("/", "layout"))
@@ -25,8 +26,8 @@ void printSeriesCsv(const std::string& file, std::int64_t sample, std::int64_t p
                          (sweep && point < 0 ? " (this file holds a sweep: give --point P)" : ""));
     }
     // The columns every protocol records first, in a fixed order, then the others.
-    static const std::vector<std::string> leading = {"step", "time", "protocol", "Lx", "Ly", "sxx", "syy",
-                                                     "sxy", "sigma", "eps", "eps_v"};
+    static const std::vector<std::string> leading = {
+        "step", "time", "protocol", "Lx", "Ly", "sxx", "syy", "sxy", "sigma", "eps", "eps_v"};
     std::vector<std::string> names = f.children(group), order;
     for (const auto& n : leading)
         if (std::find(names.begin(), names.end(), n) != names.end()) order.push_back(n);

@@ -6,6 +6,7 @@
 
 namespace grains {
 
-void printSeriesCsv(const std::string& file, std::int64_t sample, std::int64_t point, std::ostream& out);
+void printSeriesCsv(const std::string& file, std::int64_t sample, std::int64_t point,
+                    std::ostream& out);
 
 }  // namespace grains

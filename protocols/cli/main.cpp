@@ -17,7 +17,9 @@ namespace {
 
 std::atomic<bool> gCancel{false};
 
-void onSignal(int) { gCancel = true; }
+void onSignal(int) {
+    gCancel = true;
+}
 
 std::string joinArgs(int argc, char** argv) {
     std::string s;
@@ -26,46 +28,57 @@ std::string joinArgs(int argc, char** argv) {
 }
 
 int runCommand(const std::string& scenePath, grains::RunOptions options) {
-    grains::SceneConfig scene = scenePath.empty() ? grains::defaultScene() : grains::parseSceneFile(scenePath);
+    grains::SceneConfig scene =
+        scenePath.empty() ? grains::defaultScene() : grains::parseSceneFile(scenePath);
     if (options.out.empty()) options.out = "grains_run.h5";
     const auto effects = grains::selectEffects(scene.contact, scene.drag, scene.effects);
-    std::fprintf(stderr, "grains %s\n  build: %s\n  scene: %s, %lld samples, effects %s, dt %.3g (stable below %.3g)\n  out: %s\n",
+    std::fprintf(stderr,
+                 "grains %s\n  build: %s\n  scene: %s, %lld samples, effects %s, dt %.3g (stable "
+                 "below %.3g)\n  out: %s\n",
                  grains::grainsVersion().c_str(), grains::buildDescription().c_str(),
                  scenePath.empty() ? "(built-in default)" : scenePath.c_str(),
-                 static_cast<long long>(options.samples), grains::describe(effects).c_str(), scene.run.dt,
-                 2.0 / std::sqrt(2.0 * scene.contact.kn), options.out.c_str());
+                 static_cast<long long>(options.samples), grains::describe(effects).c_str(),
+                 scene.run.dt, 2.0 / std::sqrt(2.0 * scene.contact.kn), options.out.c_str());
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
     const auto summary = grains::runEnsemble(scene, options, &gCancel);
     std::fprintf(stderr, "grains: %lld samples run, %lld resumed, %.1f s; wrote %s\n",
-                 static_cast<long long>(summary.samplesRun), static_cast<long long>(summary.samplesSkipped),
-                 summary.wallSeconds, options.out.c_str());
+                 static_cast<long long>(summary.samplesRun),
+                 static_cast<long long>(summary.samplesSkipped), summary.wallSeconds,
+                 options.out.c_str());
     return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-    CLI::App app{"grains: two-dimensional discrete-element simulation of frictional disks.\n"
-                 "Runs the protocols of a scene (TOML) over ensembles of samples and writes one HDF5 file."};
+    CLI::App app{
+        "grains: two-dimensional discrete-element simulation of frictional disks.\n"
+        "Runs the protocols of a scene (TOML) over ensembles of samples and writes one HDF5 file."};
     app.require_subcommand(1);
-    app.footer("Examples:\n  grains run scenes/default.toml --samples 4 --out run.h5\n"
-               "  grains series run.h5 --sample 0 --csv\n  grains run --help    (the scene format)");
+    app.footer(
+        "Examples:\n  grains run scenes/default.toml --samples 4 --out run.h5\n"
+        "  grains series run.h5 --sample 0 --csv\n  grains run --help    (the scene format)");
 
     grains::RunOptions options;
     std::string scenePath;
     int64_t samples = 1;
     std::string shard;
     auto* run = app.add_subcommand("run", "Run a scene's protocols on an ensemble of samples");
-    run->add_option("scene", scenePath, "Scene file (TOML); the built-in default scene when omitted")
+    run->add_option("scene", scenePath,
+                    "Scene file (TOML); the built-in default scene when omitted")
         ->check(CLI::ExistingFile);
     run->add_option("--out,-o", options.out, "Output HDF5 file (default grains_run.h5)");
-    run->add_option("--samples,-n", samples, "Independent samples per sweep point")->check(CLI::PositiveNumber);
-    run->add_option("--threads,-t", options.threads, "Cores to use (default: all)")->check(CLI::NonNegativeNumber);
+    run->add_option("--samples,-n", samples, "Independent samples per sweep point")
+        ->check(CLI::PositiveNumber);
+    run->add_option("--threads,-t", options.threads, "Cores to use (default: all)")
+        ->check(CLI::NonNegativeNumber);
     run->add_option("--seed,-s", options.seed, "Scene seed (overrides [system] seed)");
     run->add_flag("--resume", options.resume, "Finish an interrupted run into the same file");
-    run->add_flag("--force", options.force, "Replace an existing output file (only once the run succeeds)");
-    run->add_option("--shard", shard, "Run only shard i of K (i/K, i from 0); join the shards with grains merge");
+    run->add_flag("--force", options.force,
+                  "Replace an existing output file (only once the run succeeds)");
+    run->add_option("--shard", shard,
+                    "Run only shard i of K (i/K, i from 0); join the shards with grains merge");
     run->add_flag("!--no-progress", options.progress, "No progress bar");
     run->footer("\n" + grains::sceneHelpText());
 
@@ -74,18 +87,23 @@ int main(int argc, char** argv) {
     bool csv = false;
     auto* series = app.add_subcommand("series", "Print a sample's recorded series");
     series->add_option("file", seriesFile, "Result file (HDF5)")->required();
-    series->add_option("--sample,-k", sample, "Sample index, from 0")->check(CLI::NonNegativeNumber);
+    series->add_option("--sample,-k", sample, "Sample index, from 0")
+        ->check(CLI::NonNegativeNumber);
     series->add_option("--point,-p", point, "Sweep point, from 0 (sweeps only)");
     series->add_flag("--csv", csv, "CSV with a header line (the only format for now)");
 
     std::string mergeOut;
     std::vector<std::string> mergeInputs;
-    auto* merge = app.add_subcommand("merge", "Join the result files of a --shard run into one file");
+    auto* merge =
+        app.add_subcommand("merge", "Join the result files of a --shard run into one file");
     merge->add_option("out", mergeOut, "The merged result file (must not exist)")->required();
-    merge->add_option("inputs", mergeInputs, "The shards' result files")->required()->check(CLI::ExistingFile);
+    merge->add_option("inputs", mergeInputs, "The shards' result files")
+        ->required()
+        ->check(CLI::ExistingFile);
 
     auto* sceneDoc = app.add_subcommand("scene-doc", "Print the scene format reference (markdown)");
-    auto* sceneShow = app.add_subcommand("scene", "Print a scene fully resolved, every default filled in");
+    auto* sceneShow =
+        app.add_subcommand("scene", "Print a scene fully resolved, every default filled in");
     std::string showPath;
     sceneShow->add_option("scene", showPath, "Scene file (TOML)")->check(CLI::ExistingFile);
 
@@ -114,7 +132,8 @@ int main(int argc, char** argv) {
         }
         if (merge->parsed()) {
             grains::mergeResultFiles(mergeOut, mergeInputs, joinArgs(argc, argv));
-            std::fprintf(stderr, "grains: merged %zu files into %s\n", mergeInputs.size(), mergeOut.c_str());
+            std::fprintf(stderr, "grains: merged %zu files into %s\n", mergeInputs.size(),
+                         mergeOut.c_str());
             return 0;
         }
         if (sceneDoc->parsed()) {
@@ -122,8 +141,8 @@ int main(int argc, char** argv) {
             return 0;
         }
         if (sceneShow->parsed()) {
-            std::cout << grains::renderResolvedScene(showPath.empty() ? grains::defaultScene()
-                                                                      : grains::parseSceneFile(showPath));
+            std::cout << grains::renderResolvedScene(
+                showPath.empty() ? grains::defaultScene() : grains::parseSceneFile(showPath));
             return 0;
         }
     } catch (const grains::InputError& e) {

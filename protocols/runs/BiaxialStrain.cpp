@@ -35,16 +35,18 @@ ProtocolResult runBiaxialStrain(ProtocolContext& ctx, const ProtocolConfig& p) {
     auto closeDrop = [&] {
         if (!snapshots || sigmaTop - sigmaBottom <= dropThreshold) return;
         DropSnapshot d;
-        d.sigmaStart = sigmaTop, d.sigmaEnd = sigmaBottom, d.epsStart = epsTop, d.epsEnd = epsBottom;
+        d.sigmaStart = sigmaTop, d.sigmaEnd = sigmaBottom, d.epsStart = epsTop,
+        d.epsEnd = epsBottom;
         d.lxStart = top.lx, d.lyStart = top.ly, d.lxEnd = bottom.lx, d.lyEnd = bottom.ly;
         d.stepStart = top.step, d.stepEnd = bottom.step;
         d.xStart = top.x, d.yStart = top.y, d.xEnd = bottom.x, d.yEnd = bottom.y;
         auto& drops = ctx.record.drops;
         drops.push_back(std::move(d));
         if (drops.size() > maxSnapshots) {
-            auto smallest = std::min_element(drops.begin(), drops.end(), [](const auto& a, const auto& c) {
-                return a.sigmaStart - a.sigmaEnd < c.sigmaStart - c.sigmaEnd;
-            });
+            auto smallest =
+                std::min_element(drops.begin(), drops.end(), [](const auto& a, const auto& c) {
+                    return a.sigmaStart - a.sigmaEnd < c.sigmaStart - c.sigmaEnd;
+                });
             drops.erase(smallest);
         }
     };
@@ -77,9 +79,12 @@ ProtocolResult runBiaxialStrain(ProtocolContext& ctx, const ProtocolConfig& p) {
     engine.setAxisControl(0, AxisControl::fixed());
     engine.setAxisControl(1, AxisControl::fixed());
     ProtocolResult r{"biaxial_strain", {}, {}};
-    r.values = {{"sigma_f", sigmaF},       {"eps_f", epsF},
-                {"sigma_end", sigma},      {"eps_end", end.shear()},
-                {"eps_v_end", end.volumetric()}, {"steps", static_cast<double>(steps)},
+    r.values = {{"sigma_f", sigmaF},
+                {"eps_f", epsF},
+                {"sigma_end", sigma},
+                {"eps_end", end.shear()},
+                {"eps_v_end", end.volumetric()},
+                {"steps", static_cast<double>(steps)},
                 {"max_lateral_deviation", worstLateral},
                 {"drops", static_cast<double>(ctx.record.drops.size())}};
     return r;

@@ -31,7 +31,8 @@ ProtocolResult runBiaxialStress(ProtocolContext& ctx, const ProtocolConfig& p) {
         recordRow(ctx, reference);
         checkCancelled(ctx);
         const double e = strainSince(reference, engine.box()).shear();
-        const double strainRate = (e - eps) / (static_cast<double>(every) * engine.settings().contact.dt);
+        const double strainRate =
+            (e - eps) / (static_cast<double>(every) * engine.settings().contact.dt);
         eps = e;
         if (strainRate > failureRate) {
             failed = true;

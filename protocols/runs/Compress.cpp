@@ -51,7 +51,8 @@ ProtocolResult runCompress(ProtocolContext& ctx, const ProtocolConfig& p) {
     engine.setAxisControl(1, AxisControl::fixed());
     engine.setEffects(sceneEffects);
     if (!converged)
-        std::fprintf(stderr, "grains: warning: sample %lld: compress did not converge in %lld steps "
+        std::fprintf(stderr,
+                     "grains: warning: sample %lld: compress did not converge in %lld steps "
                      "(sxx %.4g syy %.4g target %.4g, ekin/N %.3g)\n",
                      static_cast<long long>(ctx.record.index), static_cast<long long>(steps), o.sxx,
                      o.syy, -p0, o.ekin / n);

@@ -17,8 +17,10 @@ namespace {
 
 double sigmaFailure(const SampleRecord& record) {
     for (auto it = record.protocols.rbegin(); it != record.protocols.rend(); ++it)
-        if (it->kind == "biaxial_stress" || it->kind == "biaxial_strain") return it->values.at("sigma_f");
-    throw InputError("oscillate needs a biaxial_stress or biaxial_strain protocol before it (for sigma_f)");
+        if (it->kind == "biaxial_stress" || it->kind == "biaxial_strain")
+            return it->values.at("sigma_f");
+    throw InputError(
+        "oscillate needs a biaxial_stress or biaxial_strain protocol before it (for sigma_f)");
 }
 
 double loopSlope(const std::vector<double>& eps, const std::vector<double>& sigma) {
@@ -37,7 +39,8 @@ double loopSlope(const std::vector<double>& eps, const std::vector<double>& sigm
 }  // namespace
 
 ProtocolResult runOscillate(ProtocolContext& ctx, const ProtocolConfig& p) {
-    if (!ctx.prepared) throw InputError("oscillate needs a compress protocol before it (the intact state)");
+    if (!ctx.prepared)
+        throw InputError("oscillate needs a compress protocol before it (the intact state)");
     const double sigmaF = sigmaFailure(ctx.record);
     const double p0 = p.number("p0"), rate = p.number("rate"), omega = p.number("omega");
     const double amplitude = p.number("amplitude") * sigmaF, tol = p.number("tolerance");

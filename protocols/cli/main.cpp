@@ -7,6 +7,7 @@
 
 #include "core/EffectSelection.hpp"
 #include "core/Error.hpp"
+#include "core/SceneSetup.hpp"
 #include "core/config/SceneDoc.hpp"
 #include "core/config/SceneParser.hpp"
 #include "protocols/EnsembleRunner.hpp"
@@ -38,7 +39,7 @@ int runCommand(const std::string& scenePath, grains::RunOptions options) {
                  grains::grainsVersion().c_str(), grains::buildDescription().c_str(),
                  scenePath.empty() ? "(built-in default)" : scenePath.c_str(),
                  static_cast<long long>(options.samples), grains::describe(effects).c_str(),
-                 scene.run.dt, 2.0 / std::sqrt(2.0 * scene.contact.kn), options.out.c_str());
+                 scene.run.dt, grains::stableTimeStep(scene), options.out.c_str());
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
     const auto summary = grains::runEnsemble(scene, options, &gCancel);

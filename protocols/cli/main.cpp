@@ -12,6 +12,7 @@
 #include "core/config/SceneParser.hpp"
 #include "protocols/EnsembleRunner.hpp"
 #include "protocols/ResultFile.hpp"
+#include "protocols/analysis/AnalyzeCommand.hpp"
 #include "protocols/cli/SeriesPrinter.hpp"
 
 namespace {
@@ -102,6 +103,39 @@ int main(int argc, char** argv) {
         ->required()
         ->check(CLI::ExistingFile);
 
+    grains::AnalyzeOptions analyze;
+    auto* analyzeCmd = app.add_subcommand(
+        "analyze",
+        "Measure strain fields, correlations, avalanches, damage and load-curve statistics of "
+        "result files; the results are written back under /analysis (docs/analysis.md)");
+    std::vector<std::string> analyzeFiles;
+    analyzeCmd->add_option("files", analyzeFiles, "Result files (HDF5)")
+        ->required()
+        ->check(CLI::ExistingFile);
+    analyzeCmd->add_option("--what,-w", analyze.what,
+                           "load, strain, correlation, avalanches, damage or all (default all)");
+    analyzeCmd->add_option("--width", analyze.width,
+                           "Gaussian coarse-graining width w of the strain field (d_s)");
+    analyzeCmd->add_option("--r-min", analyze.rMin, "Correlation fit range start (0: 2 w)");
+    analyzeCmd->add_option("--r-max", analyze.rMax, "Correlation fit range end (0: L/4)");
+    analyzeCmd->add_option("--cut-angles", analyze.cutAngles, "Radial cut angles (deg)");
+    analyzeCmd->add_option("--angles", analyze.angles, "Angular profile points on [0, 180)");
+    analyzeCmd->add_option("--fit-points", analyze.fitPoints, "Log-spaced radii per power-law fit");
+    analyzeCmd->add_option("--bootstrap", analyze.bootstrap, "Bootstrap resamples for nu");
+    analyzeCmd->add_flag("--all-drops", analyze.allDrops, "Also use the pre-peak stress drops");
+    analyzeCmd->add_option("--mad-factor", analyze.madFactor,
+                           "Avalanche noise floor: median + k * 1.4826 MAD of the compliance");
+    analyzeCmd->add_option("--delta-bins", analyze.deltaBins, "Log bins of Delta");
+    analyzeCmd->add_option("--delta-low", analyze.deltaLow, "Lowest Delta bin edge (0: auto)");
+    analyzeCmd->add_option("--fit-delta-min", analyze.fitDeltaMin, "S_max fits from this Delta");
+    analyzeCmd->add_option("--fit-delta-max", analyze.fitDeltaMax, "S_max fits up to this Delta");
+    analyzeCmd->add_option("--g0-levels", analyze.g0Levels, "Levels in the G_0 extrapolation");
+    analyzeCmd->add_flag("!--no-write", analyze.write, "Do not write /analysis into the file");
+    analyzeCmd->add_flag("--csv", analyze.csv, "Print a CSV table instead of the summary");
+    analyzeCmd->add_option("--table", analyze.csvWhat,
+                           "CSV table: load, drops, angular, radial, fits, avalanches, bins, "
+                           "damage (default from --what)");
+
     auto* sceneDoc = app.add_subcommand("scene-doc", "Print the scene format reference (markdown)");
     auto* sceneShow =
         app.add_subcommand("scene", "Print a scene fully resolved, every default filled in");
@@ -135,6 +169,13 @@ int main(int argc, char** argv) {
             grains::mergeResultFiles(mergeOut, mergeInputs, joinArgs(argc, argv));
             std::fprintf(stderr, "grains: merged %zu files into %s\n", mergeInputs.size(),
                          mergeOut.c_str());
+            return 0;
+        }
+        if (analyzeCmd->parsed()) {
+            for (const auto& file : analyzeFiles) {
+                analyze.file = file;
+                grains::analyzeFile(analyze, std::cout);
+            }
             return 0;
         }
         if (sceneDoc->parsed()) {

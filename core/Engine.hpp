@@ -66,6 +66,7 @@ class Engine {
     double stableTimeStep() const;
 
   private:
+    friend struct EngineCheckpointAccess;  // core/EngineCheckpoint.cpp saves and restores
     void rebuildList();
     void computeForces(bool updateHistory, bool kick);
     void applyBoxControls();

@@ -42,6 +42,7 @@ class VerletList {
     AlignedVector<double> history0, history1;
 
   private:
+    friend struct EngineCheckpointAccess;  // core/EngineCheckpoint.cpp saves and restores
     void mergeHistory(const AlignedVector<std::int32_t>& oldI,
                       const AlignedVector<std::int32_t>& oldJ, const AlignedVector<double>& oldH0,
                       const AlignedVector<double>& oldH1);

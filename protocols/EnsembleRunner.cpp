@@ -17,6 +17,7 @@
 #include "core/config/SceneParser.hpp"
 #include "protocols/Progress.hpp"
 #include "protocols/ResultFile.hpp"
+#include "protocols/SampleCheckpoint.hpp"
 #include "protocols/SampleRunner.hpp"
 
 namespace grains {
@@ -146,9 +147,11 @@ RunSummary runEnsemble(const SceneConfig& sceneIn, const RunOptions& o,
         if (stop.load() || (cancel && cancel->load())) continue;
         const WorkItem& item = *pending[w];
         try {
-            const SampleRecord record =
-                runSample(item.scene, item.place.index, item.seed, threadsPerSample, cancel);
+            const std::string checkpoint = checkpointPathFor(item.part);
+            const SampleRecord record = runSample(item.scene, item.place.index, item.seed,
+                                                  threadsPerSample, cancel, checkpoint);
             writeSamplePart(item.part, record, item.place);
+            removeSampleCheckpoint(checkpoint);
             progress.sampleFinished(item.place.index, record.wallSeconds);
         } catch (const std::exception& e) {
             std::lock_guard lock(errorMutex);

@@ -8,6 +8,7 @@
 #include "core/io/AtomicFile.hpp"
 #include "core/io/Hdf5File.hpp"
 #include "kernels/PairForceSimd.hpp"
+#include "protocols/SampleRecordIo.hpp"
 
 namespace grains {
 
@@ -37,59 +38,6 @@ namespace {
 
 constexpr const char* kLayout = "grains-run-1 (docs/hdf5-layout.md)";
 
-void writeRecord(Hdf5File& f, const std::string& g, const SampleRecord& r) {
-    f.createGroups(g + "/series");
-    for (const auto& [name, values] : r.series.columns())
-        f.writeDoubleArray(g + "/series/" + name, values);
-    f.writeInt64Attribute(g, "index", r.index);
-    f.writeInt64Attribute(g, "seed", static_cast<std::int64_t>(r.seed));
-    f.writeStringAttribute(g, "effects", r.effects);
-    f.writeInt64Attribute(g, "steps", r.steps);
-    f.writeDoubleAttribute(g, "wall_seconds", r.wallSeconds);
-    for (std::size_t i = 0; i < r.protocols.size(); ++i) {
-        const ProtocolResult& p = r.protocols[i];
-        const std::string pg = g + "/protocols/" + std::to_string(i) + "_" + p.kind;
-        f.createGroups(pg);
-        f.writeStringAttribute(pg, "kind", p.kind);
-        for (const auto& [name, value] : p.values) f.writeDoubleAttribute(pg, name, value);
-        for (const auto& [name, values] : p.arrays) f.writeDoubleArray(pg + "/" + name, values);
-    }
-    f.createGroups(g + "/drops");
-    for (std::size_t j = 0; j < r.drops.size(); ++j) {
-        const DropSnapshot& d = r.drops[j];
-        const std::string dg = g + "/drops/" + std::to_string(j);
-        f.createGroups(dg);
-        f.writeDoubleArray(dg + "/x_start", d.xStart);
-        f.writeDoubleArray(dg + "/y_start", d.yStart);
-        f.writeDoubleArray(dg + "/x_end", d.xEnd);
-        f.writeDoubleArray(dg + "/y_end", d.yEnd);
-        for (const auto& [name, value] :
-             std::initializer_list<std::pair<const char*, double>>{{"sigma_start", d.sigmaStart},
-                                                                   {"sigma_end", d.sigmaEnd},
-                                                                   {"eps_start", d.epsStart},
-                                                                   {"eps_end", d.epsEnd},
-                                                                   {"lx_start", d.lxStart},
-                                                                   {"ly_start", d.lyStart},
-                                                                   {"lx_end", d.lxEnd},
-                                                                   {"ly_end", d.lyEnd}})
-            f.writeDoubleAttribute(dg, name, value);
-        f.writeInt64Attribute(dg, "step_start", d.stepStart);
-        f.writeInt64Attribute(dg, "step_end", d.stepEnd);
-    }
-    const FinalState& s = r.final;
-    const std::string fg = g + "/final";
-    f.createGroups(fg);
-    f.writeDoubleAttribute(fg, "lx", s.lx);
-    f.writeDoubleAttribute(fg, "ly", s.ly);
-    f.writeDoubleArray(fg + "/x", s.x);
-    f.writeDoubleArray(fg + "/y", s.y);
-    f.writeDoubleArray(fg + "/vx", s.vx);
-    f.writeDoubleArray(fg + "/vy", s.vy);
-    f.writeDoubleArray(fg + "/omega", s.omega);
-    f.writeDoubleArray(fg + "/radius", s.radius);
-    f.writeInt64Array(fg + "/type", s.type);
-}
-
 }  // namespace
 
 void writeSamplePart(const std::string& partPath, const SampleRecord& record,
@@ -97,7 +45,7 @@ void writeSamplePart(const std::string& partPath, const SampleRecord& record,
     const std::string tmp = temporaryPathFor(partPath);
     try {
         Hdf5File f(tmp, Hdf5File::Mode::CreateTruncate);
-        writeRecord(f, "/sample", record);
+        writeSampleRecord(f, "/sample", record);
         f.writeDoubleAttribute("/sample", "mu", place.mu);
         f.writeDoubleAttribute("/sample", "p0", place.p0);
         f.writeInt64Attribute("/sample", "point", place.point);

@@ -2,41 +2,34 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <filesystem>
 #include <optional>
 
 #include "core/Engine.hpp"
 #include "core/SceneSetup.hpp"
+#include "core/config/SceneParser.hpp"
 #include "protocols/ProtocolContext.hpp"
+#include "protocols/SampleCheckpoint.hpp"
 #include "protocols/Snapshot.hpp"
 
 namespace grains {
 
-SampleRecord runSample(const SceneConfig& scene, std::int64_t index, std::uint64_t seed,
-                       int threads, const std::atomic<bool>* cancel) {
-    const auto start = std::chrono::steady_clock::now();
-    SampleRecord record;
-    record.index = index;
-    record.seed = seed;
-    InitialState init = makeInitialState(scene, seed);
+namespace {
+
+EngineSettings sampleSettings(const SceneConfig& scene, int threads, std::size_t particles) {
     EngineSettings settings = engineSettingsFor(scene);
     // Threads inside a sample pay a barrier per kernel per step: below a few thousand
     // particles per thread that costs more than it saves.
     constexpr std::size_t kParticlesPerThread = 3000;
-    const auto useful =
-        static_cast<int>(std::max<std::size_t>(1, init.particles.size() / kParticlesPerThread));
+    const auto useful = static_cast<int>(std::max<std::size_t>(1, particles / kParticlesPerThread));
     settings.threads = std::min(threads, useful);
-    Engine engine(std::move(init.particles), init.box, settings);
-    record.effects = describe(engine.effects());
-    std::optional<Engine> prepared;
-    for (std::size_t i = 0; i < scene.protocols.size(); ++i) {
-        ProtocolContext ctx{
-            engine, scene, record, static_cast<int>(i), cancel, prepared ? &*prepared : nullptr};
-        record.protocols.push_back(runProtocol(ctx, scene.protocols[i]));
-        if (scene.protocols[i].kind == "compress") prepared = engine;
-    }
+    return settings;
+}
+
+void fillFinalState(const Engine& engine, FinalState& f) {
     const PositionSnapshot final = capturePositions(engine);
     const ParticleStore& p = engine.particles();
-    FinalState& f = record.final;
     f.lx = final.lx, f.ly = final.ly, f.x = final.x, f.y = final.y;
     f.vx.resize(p.size()), f.vy.resize(p.size()), f.omega.resize(p.size());
     f.radius.resize(p.size()), f.type.resize(p.size());
@@ -45,9 +38,78 @@ SampleRecord runSample(const SceneConfig& scene, std::int64_t index, std::uint64
         f.vx[k] = p.vx[i], f.vy[k] = p.vy[i], f.omega[k] = p.omega[i];
         f.radius[k] = p.radius[i], f.type[k] = p.type[i];
     }
-    record.steps = engine.stepCount();
-    record.wallSeconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+SampleRecord runSample(const SceneConfig& scene, std::int64_t index, std::uint64_t seed,
+                       int threads, const std::atomic<bool>* cancel,
+                       const std::string& checkpointPath) {
+    const auto start = std::chrono::steady_clock::now();
+    const bool checkpoints = !checkpointPath.empty();
+    SampleIdentity identity;
+    if (checkpoints) identity = {renderResolvedScene(scene), index, seed};
+
+    std::optional<Engine> engine, prepared;
+    SampleRecord record;
+    std::size_t first = 0;
+    if (checkpoints && std::filesystem::exists(checkpointPath)) {
+        std::string why;
+        auto saved = readSampleCheckpoint(
+            checkpointPath, identity,
+            [&](std::size_t n) { return sampleSettings(scene, threads, n); }, why);
+        if (saved && saved->protocolsDone >= scene.protocols.size())
+            why = "it has more protocols done than the scene has", saved.reset();
+        if (saved) {
+            first = saved->protocolsDone;
+            record = std::move(saved->record);
+            engine.emplace(std::move(saved->engine));
+            prepared = std::move(saved->prepared);
+            std::fprintf(stderr,
+                         "grains: sample %lld: resuming from its checkpoint after protocol %zu "
+                         "of %zu (step %lld)\n",
+                         static_cast<long long>(index), first, scene.protocols.size(),
+                         static_cast<long long>(engine->stepCount()));
+        } else {
+            std::fprintf(stderr,
+                         "grains: sample %lld: ignoring checkpoint %s (%s); starting over\n",
+                         static_cast<long long>(index), checkpointPath.c_str(), why.c_str());
+        }
+    }
+    if (!engine) {
+        record.index = index;
+        record.seed = seed;
+        InitialState init = makeInitialState(scene, seed);
+        const EngineSettings settings = sampleSettings(scene, threads, init.particles.size());
+        engine.emplace(std::move(init.particles), init.box, settings);
+        record.effects = describe(engine->effects());
+    }
+    const double earlierWallSeconds = record.wallSeconds;
+    auto wallSeconds = [&] {
+        return earlierWallSeconds +
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
+
+    for (std::size_t i = first; i < scene.protocols.size(); ++i) {
+        ProtocolContext ctx{
+            *engine, scene, record, static_cast<int>(i), cancel, prepared ? &*prepared : nullptr};
+        record.protocols.push_back(runProtocol(ctx, scene.protocols[i]));
+        if (scene.protocols[i].kind == "compress") prepared = *engine;
+        if (checkpoints && i + 1 < scene.protocols.size()) {
+            record.wallSeconds = wallSeconds();
+            try {
+                writeSampleCheckpoint(checkpointPath, identity, i + 1, record, *engine,
+                                      prepared ? &*prepared : nullptr);
+            } catch (const std::exception& e) {
+                // The sample itself is fine; only an interruption would now cost more.
+                std::fprintf(stderr, "grains: warning: sample %lld: no checkpoint: %s\n",
+                             static_cast<long long>(index), e.what());
+            }
+        }
+    }
+    fillFinalState(*engine, record.final);
+    record.steps = engine->stepCount();
+    record.wallSeconds = wallSeconds();
     return record;
 }
 

@@ -4,14 +4,21 @@
 #include <atomic>
 #include <cstdint>
 #include <optional>
+#include <string>
 
 #include "core/config/SceneConfig.hpp"
 #include "protocols/SampleRecord.hpp"
 
 namespace grains {
 
+// With a `checkpointPath`, the sample checkpoints there after every protocol but the last
+// (protocols/SampleCheckpoint.hpp) and, when a valid checkpoint of this very sample is
+// already there, goes on from it instead of starting over; the record is then the same
+// as an uninterrupted run's except for wall_seconds, which adds up the sessions' work.
+// The caller removes the checkpoint once the record is safely stored.
 SampleRecord runSample(const SceneConfig& scene, std::int64_t index, std::uint64_t seed,
-                       int threads, const std::atomic<bool>* cancel);
+                       int threads, const std::atomic<bool>* cancel,
+                       const std::string& checkpointPath = {});
 
 // The scene of one sweep point: mu replaced, and p0 replaced in every protocol.
 SceneConfig sceneAtPoint(const SceneConfig& scene, std::optional<double> mu,

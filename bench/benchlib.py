@@ -1,0 +1,117 @@
+"""Helpers shared by bench/compare_lammps and bench/scaling (standard library only).
+
+Timing of a child process with its resource usage (wall time, CPU time, peak RSS,
+involuntary context switches) and the machine's background load during the run: the CPU
+time every process on the machine used meanwhile (/proc/stat), minus the child's own. On a
+shared 2-core machine a background load near 1 core means one of our threads shared a core,
+which multi-threaded runs feel badly (every OpenMP barrier or MPI exchange waits for the
+descheduled thread).
+"""
+import os
+import subprocess
+import threading
+import time
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+HZ = os.sysconf("SC_CLK_TCK")
+
+
+def busy_seconds():
+    """CPU seconds spent by all processes of the machine since boot (user+nice+system+irq+softirq+steal)."""
+    with open("/proc/stat") as f:
+        v = [int(x) for x in f.readline().split()[1:]]
+    return (v[0] + v[1] + v[2] + v[5] + v[6] + (v[7] if len(v) > 7 else 0)) / HZ
+
+
+def background_load(window=0.5):
+    """Cores busy with other work over a short window (this process sleeps meanwhile)."""
+    b0, t0 = busy_seconds(), time.perf_counter()
+    time.sleep(window)
+    return max(0.0, (busy_seconds() - b0) / (time.perf_counter() - t0))
+
+
+def wait_for_quiet(max_wait, threshold=0.25):
+    """Waits up to max_wait seconds for the background load to drop below threshold cores."""
+    deadline = time.perf_counter() + max(0.0, max_wait)
+    load = background_load()
+    while load > threshold and time.perf_counter() < deadline:
+        load = background_load(1.0)
+    return load
+
+
+class Run:
+    def __init__(self, wall, usage, busy):
+        self.wall = wall
+        self.cpu = usage.ru_utime + usage.ru_stime
+        self.maxrss = usage.ru_maxrss * 1024  # bytes (Linux reports KiB)
+        self.nivcsw = usage.ru_nivcsw
+        self.background = max(0.0, (busy - self.cpu) / wall) if wall > 0 else 0.0
+
+
+def run_timed(cmd, cwd=None, env=None, stdout=None, stderr=None, timeout=None):
+    """Runs cmd to completion; raises on a non-zero exit, or kills it (SIGKILL, its pid only)
+    and raises TimeoutError after `timeout` seconds. Usage covers waited-for descendants."""
+    b0 = busy_seconds()
+    t0 = time.perf_counter()
+    proc = subprocess.Popen(cmd, cwd=cwd, env=env, stdout=stdout, stderr=stderr)
+    killed = threading.Event()
+
+    def kill():  # SIGTERM first (mpirun passes it on to its ranks), SIGKILL 5 s later
+        killed.set()
+        proc.terminate()
+        threading.Timer(5.0, lambda: proc.poll() is None and proc.kill()).start()
+
+    timer = threading.Timer(timeout, kill) if timeout else None
+    if timer:
+        timer.start()
+    _, status, usage = os.wait4(proc.pid, 0)
+    if timer:
+        timer.cancel()
+    if killed.is_set():
+        raise TimeoutError("killed after %.0f s: %s" % (timeout, " ".join(cmd)))
+    wall = time.perf_counter() - t0
+    busy = busy_seconds() - b0
+    code = os.waitstatus_to_exitcode(status)
+    if code != 0:
+        raise RuntimeError("command failed (%d): %s" % (code, " ".join(cmd)))
+    return Run(wall, usage, busy)
+
+
+def shell(cmd):
+    try:
+        return subprocess.run(cmd, shell=True, capture_output=True, text=True, cwd=REPO).stdout.strip()
+    except OSError:
+        return ""
+
+
+def machine_info():
+    model = shell("lscpu | sed -n 's/^Model name:[ \\t]*//p' | head -1") or "unknown"
+    cpus = shell("nproc") or "?"
+    flags = shell("lscpu | sed -n 's/^Flags://p'")
+    simd = "AVX-512" if "avx512f" in flags else ("AVX2" if "avx2" in flags else "SSE")
+    mem = shell("free -g | awk '/^Mem:/{print $2}'")
+    return "%s, %s cores, %s, %s GiB RAM" % (model, cpus, simd, mem or "?")
+
+
+def load_average():
+    """The 1, 5 and 15 minute load averages (/proc/loadavg) as a string."""
+    try:
+        with open("/proc/loadavg") as f:
+            return " ".join(f.read().split()[:3])
+    except OSError:
+        return "?"
+
+
+def git_describe():
+    return shell("git describe --always --dirty --abbrev=12") or "unknown"
+
+
+def find_grains(explicit=""):
+    if explicit:
+        return explicit
+    for sub in ("build/bench/grains", "build/release/grains", "build/grains"):
+        p = os.path.join(REPO, sub)
+        if os.access(p, os.X_OK):
+            return p
+    raise SystemExit("no grains binary under build/ (build it, or pass --grains)")
+

@@ -255,6 +255,24 @@ TEST_F(AnalyzeCommand, PostPeakDropsOnlyAndTheirMeanStrain) {
     EXPECT_EQ(m.cols, 24u);
     EXPECT_TRUE(f.exists(g + "/typical/snapshot/x_start"));
 
+    // Drop 0 starts at eps_f / 2, where sigma = sigma_f sqrt(e) / 2 = 0.82 sigma_f: after the
+    // stress first reached 0.8 sigma_f, not after it reached 0.9 sigma_f.
+    AnalyzeOptions plateau = measure({"strain"});
+    plateau.yieldFraction = 0.8;
+    analyze(plateau);
+    {
+        Hdf5File y(file_, Hdf5File::Mode::ReadOnly);
+        EXPECT_EQ(y.readInt64Attribute(g, "drops_used"), 2);
+    }
+    plateau.yieldFraction = 0.9;
+    analyze(plateau);
+    {
+        Hdf5File y(file_, Hdf5File::Mode::ReadOnly);
+        EXPECT_EQ(y.readInt64Attribute(g, "drops_used"), 1);
+    }
+    plateau.yieldFraction = 1.5;
+    EXPECT_THROW(analyze(plateau), InputError);
+
     AnalyzeOptions all = measure({"strain"});
     all.allDrops = true;
     analyze(all);

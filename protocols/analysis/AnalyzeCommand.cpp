@@ -348,7 +348,7 @@ struct PointResult {
 // ---- measurements ----------------------------------------------------------------------
 
 // Strain-controlled peaks per sample (also needed to select post-peak drops).
-void measureLoad(const Hdf5File& f, const PointEntry& pt, LoadResult& r,
+void measureLoad(const Hdf5File& f, const PointEntry& pt, const AnalyzeOptions& o, LoadResult& r,
                  std::map<std::size_t, double>& epsF) {
     LoadCurveStatistics stats;
     for (std::size_t i = 0; i < pt.samples.size(); ++i) {
@@ -362,6 +362,13 @@ void measureLoad(const Hdf5File& f, const PointEntry& pt, LoadResult& r,
                 r.samples.push_back(s.index);
                 r.peaks.push_back(peak);
                 epsF[i] = peak.epsF;
+                if (o.yieldFraction < 1.0) {
+                    const auto& sig = rows["sigma"];
+                    const auto first = std::find_if(sig.begin(), sig.end(), [&](double v) {
+                        return v >= o.yieldFraction * peak.sigmaF;
+                    });
+                    epsF[i] = rows["eps"][static_cast<std::size_t>(first - sig.begin())];
+                }
             } catch (const InputError& e) {
                 throw InputError(f.path() + ": " + s.path + ": load curve: " + e.what());
             }
@@ -797,6 +804,7 @@ void writeStrain(Hdf5File& out, const Hdf5File& in, const std::string& g, const 
     for (const auto& d : r.drops) post += d.postPeak ? 1 : 0;
     out.writeInt64Attribute(g, "drops_post_peak", post);
     out.writeInt64Attribute(g, "all_drops", o.allDrops ? 1 : 0);
+    out.writeDoubleAttribute(g, "yield_fraction", o.yieldFraction);
     out.writeDoubleAttribute(g, "width", o.width);
     out.writeInt64Attribute(g, "nx", r.nx);
     out.writeInt64Attribute(g, "ny", r.ny);
@@ -1095,9 +1103,10 @@ std::string describeOptions(const AnalyzeOptions& o, const std::set<std::string>
     for (const auto& k : kinds) s << (first ? "" : ",") << k, first = false;
     s << " width=" << o.width << " r_min=" << o.rMin << " r_max=" << o.rMax
       << " angles=" << o.angles << " fit_points=" << o.fitPoints << " bootstrap=" << o.bootstrap
-      << " all_drops=" << o.allDrops << " mad_factor=" << o.madFactor
-      << " delta_bins=" << o.deltaBins << " delta_low=" << o.deltaLow << " fit_delta=["
-      << o.fitDeltaMin << "," << o.fitDeltaMax << "] g0_levels=" << o.g0Levels;
+      << " all_drops=" << o.allDrops << " yield_fraction=" << o.yieldFraction
+      << " mad_factor=" << o.madFactor << " delta_bins=" << o.deltaBins
+      << " delta_low=" << o.deltaLow << " fit_delta=[" << o.fitDeltaMin << "," << o.fitDeltaMax
+      << "] g0_levels=" << o.g0Levels;
     return s.str();
 }
 
@@ -1377,6 +1386,8 @@ void analyzeFile(const AnalyzeOptions& o, std::ostream& out) {
     kinds.insert(named.begin(), named.end());
     if (!(o.width > 0.0) || !std::isfinite(o.width))
         throw InputError("analyze: width must be positive");
+    if (!(o.yieldFraction > 0.0 && o.yieldFraction <= 1.0))
+        throw InputError("analyze: yield fraction must be in (0, 1]");
     if (o.angles < 8) throw InputError("analyze: angles must be at least 8");
     if (o.fitPoints < 3) throw InputError("analyze: fitPoints must be at least 3");
 
@@ -1401,7 +1412,7 @@ void analyzeFile(const AnalyzeOptions& o, std::ostream& out) {
                 if (firstProtocol(s, "biaxial_strain")) anyStrainProtocol = true;
             }
             std::map<std::size_t, double> epsF;
-            if (needPeaks) measureLoad(in, pt, r.load, epsF);
+            if (needPeaks) measureLoad(in, pt, o, r.load, epsF);
             if (needStrain) {
                 measureStrain(in, pt, o, epsF, r.strain);
                 dropsRecorded += r.strain.dropsRecorded;

@@ -46,6 +46,10 @@ struct AnalyzeOptions {
     int fitPoints = 20;     // log-spaced radii per power-law fit
     int bootstrap = 400;    // resamples for the nu error bars
     bool allDrops = false;  // also pre-peak drops (the paper uses post-peak only)
+    // A drop is "post-peak" when it starts after the stress first reached yieldFraction
+    // sigma_f of its sample; 1 means after the (smoothed) peak itself. Below 1 for a load
+    // curve without overshoot (mu = 0), whose maximum falls late and at random on the plateau.
+    double yieldFraction = 1.0;
 
     // Avalanches.
     double madFactor = 5.0;     // noise floor median + k * 1.4826 MAD

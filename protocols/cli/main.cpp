@@ -123,6 +123,9 @@ int main(int argc, char** argv) {
     analyzeCmd->add_option("--fit-points", analyze.fitPoints, "Log-spaced radii per power-law fit");
     analyzeCmd->add_option("--bootstrap", analyze.bootstrap, "Bootstrap resamples for nu");
     analyzeCmd->add_flag("--all-drops", analyze.allDrops, "Also use the pre-peak stress drops");
+    analyzeCmd->add_option("--yield-fraction", analyze.yieldFraction,
+                           "Post-peak drops start once sigma reached this fraction of sigma_f "
+                           "(default 1: after the peak)");
     analyzeCmd->add_option("--mad-factor", analyze.madFactor,
                            "Avalanche noise floor: median + k * 1.4826 MAD of the compliance");
     analyzeCmd->add_option("--delta-bins", analyze.deltaBins, "Log bins of Delta");

@@ -270,6 +270,22 @@ def damage_claims(rep, runs):
               " (rule: D at the highest level > 2 s.e. and above μ = 0's by 2 s.e.)")
 
 
+def drop_rule(runs):
+    """How grains analyze chose the drops, from what it recorded."""
+    strain = runs.get("strain")
+    pts = [p for p in strain.points if p.has("strain")] if strain else []
+    if not pts:
+        return "no drops"
+    a = pts[0]["strain"].attrs
+    if a.get("all_drops", 0):
+        return "every recorded drop"
+    f = float(a.get("yield_fraction", 1.0))
+    if f >= 1.0:
+        return "drops starting after the sample's smoothed peak strain ε_f"
+    return (f"drops starting after the sample's stress first reached {f:g} σ_f: at μ = 0 the "
+            "load curve is a plateau whose maximum falls late and at random")
+
+
 def ensemble_section(runs, timing):
     lines = ["## Ensembles and run time", ""]
     lines.append("| file | scene | points (μ, p0) | samples per point | N | simulated wall time "
@@ -337,8 +353,8 @@ def main():
           "- Local strain: Falk-Langer best affine fit of particle displacements over each stress "
           "drop, Gaussian weight of width w = 2 d_s (area-weighted), grid spacing w/2; "
           "ε = (ε_xx − ε_yy)/2.",
-          "- Correlation: FFT autocovariance of each post-peak drop field (drop start after the "
-          "sample's smoothed peak strain ε_f), pooled over drops and samples and normalised by the "
+          f"- Correlation: FFT autocovariance of each post-peak drop field ({drop_rule(runs)}), "
+          "pooled over drops and samples and normalised by the "
           "pooled variance, C(0) = 1. Radial cuts by bilinear interpolation; C(θ) the mean over "
           "r ∈ [2w, L/4]; θ_peak from a two-Gaussian Levenberg-Marquardt fit; ν from log-log "
           "least squares over [2w, L/4].",

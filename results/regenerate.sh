@@ -36,7 +36,9 @@ present=()
 for f in "${raw[@]}"; do [[ -f "$f" ]] && present+=("$f"); done
 if ((${#present[@]})); then
     mkdir -p results/runs
-    "$GRAINS" analyze "${present[@]}" > results/runs/analyze.txt
+    # Drops count from the first time sigma reached 0.9 sigma_f: at mu = 0 the load curve is
+    # a plateau without overshoot and its maximum falls late and at random.
+    "$GRAINS" analyze "${present[@]}" --yield-fraction 0.9 > results/runs/analyze.txt
     cat results/runs/analyze.txt
     "$PY" results/slim_runs.py "${present[@]}" --out results/runs
 else

@@ -112,8 +112,11 @@ int main(int argc, char** argv) {
     analyzeCmd->add_option("files", analyzeFiles, "Result files (HDF5)")
         ->required()
         ->check(CLI::ExistingFile);
-    analyzeCmd->add_option("--what,-w", analyze.what,
-                           "load, strain, correlation, avalanches, damage or all (default all)");
+    analyzeCmd
+        ->add_option("--what,-w", analyze.what,
+                     "load, strain, correlation, avalanches, damage or all (default all); "
+                     "comma-separated or repeated")
+        ->delimiter(',');
     analyzeCmd->add_option("--width", analyze.width,
                            "Gaussian coarse-graining width w of the strain field (d_s)");
     analyzeCmd->add_option("--r-min", analyze.rMin, "Correlation fit range start (0: 2 w)");

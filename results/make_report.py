@@ -162,7 +162,8 @@ def correlation_claims(rep, runs):
         meas = "; ".join(f"{t}°: {fmt(v, e, '.2f')}" for t, (v, e) in zip(thetas, vals))
         verdict = ", ".join(near(v, e, target) for v, e in vals)
         if short:
-            verdict = CANNOT + f" (range a factor {span:.1f}, the paper's two decades; " + verdict + ")"
+            verdict = (CANNOT + f": the fit range is a factor {span:.1f} in r (the paper's: two "
+                       f"decades); taken at face value: {verdict}")
         rep.claim("4a,c", label, meas + f"; {rng}; error: bootstrap over drops", ens(pt), verdict)
     # Mohr-Coulomb over the sweep.
     rows = []
@@ -175,9 +176,11 @@ def correlation_claims(rep, runs):
             rows.append(f"μ={pt.mu:g}: no two-peak fit")
             continue
         mc = 45 + np.degrees(np.arctan(pt.mu)) / 2
-        rows.append(f"μ={pt.mu:g}: {fmt(pk[0], pk[1], '.1f')}° vs {mc:.1f}°")
-        if pt.mu > 0 and np.isfinite(pk[1]):
-            above.append((pk[0] - mc) / pk[1])
+        rows.append(f"μ={pt.mu:g}: {fmt(pk[0], pk[1], '.1f')}° vs {mc:.1f}°, "
+                    f"{fmt(pk[2], pk[3], '.1f')}° vs {180 - mc:.1f}°")
+        if pt.mu > 0 and np.isfinite(pk[1]) and np.isfinite(pk[3]):
+            # Steeper than the Coulomb planes: peak 1 above 45 + phi/2, peak 2 below 135 - phi/2.
+            above.append(min((pk[0] - mc) / pk[1], (180 - mc - pk[2]) / pk[3]))
     verdict = CANNOT
     if above:
         if all(a > 2 for a in above):
@@ -186,7 +189,8 @@ def correlation_claims(rep, runs):
             verdict = DISAGREE
         else:
             verdict = CANNOT + " (within 2 s.e. of the MC plane at some μ)"
-    rep.claim("S (Mohr-Coulomb)", "θ_peak lies above the Mohr-Coulomb plane 45° + φ/2 for μ > 0",
+    rep.claim("S (Mohr-Coulomb)", "for μ > 0 the peaks are steeper than the Mohr-Coulomb planes "
+              "(above 45° + φ/2 and below 135° − φ/2)",
               "; ".join(rows), f"N={p0.particles}, {p0.samples} samples per μ", verdict)
 
 
@@ -236,11 +240,13 @@ def avalanche_claims(rep, runs):
         d = pt["avalanches/list/delta"][:]
         n = d.size
         frac.append((np.sum(d >= 0.5), n))
-    ok = frac[1][1] and frac[0][1] and (frac[1][0] / max(frac[1][1], 1) < frac[0][0] / max(frac[0][1], 1))
+    if min(frac[0][1], frac[1][1]) < 10:
+        verdict = CANNOT + " (fewer than 10 avalanches at one μ)"
+    else:
+        verdict = AGREE if frac[1][0] / frac[1][1] < frac[0][0] / frac[0][1] else DISAGREE
     rep.claim("6", "few or no precursors at 0.5 ≤ Δ < 1 for μ = 0.4; activity from the outset at "
               "μ = 0", f"avalanches with Δ ≥ 0.5: μ=0 {frac[0][0]} of {frac[0][1]}; "
-              f"μ=0.4 {frac[1][0]} of {frac[1][1]}", f"{ens(q0)}; {ens(q4)}",
-              AGREE if ok else DISAGREE)
+              f"μ=0.4 {frac[1][0]} of {frac[1][1]}", f"{ens(q0)}; {ens(q4)}", verdict)
 
 
 def damage_claims(rep, runs):

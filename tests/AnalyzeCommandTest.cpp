@@ -3,10 +3,12 @@
 // the wiring (which rows, which stress axis, which drops, which cycle) and the layout of
 // /analysis, not the library's estimators again (those have their own tests).
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>

@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cstring>
 #include <utility>
+#include <vector>
 
 #include "core/Error.hpp"
 
@@ -21,8 +22,11 @@ LammpsDump::~LammpsDump() {
 void LammpsDump::writeFrame(const LammpsDumpFrame& frame) {
     if (file_ == nullptr) throw RunError(path_ + ": dump file is closed");
     const std::size_t n = frame.id.size();
-    for (std::size_t size : {frame.type.size(), frame.radius.size(), frame.x.size(), frame.y.size(),
-                             frame.vx.size(), frame.vy.size(), frame.omegaz.size()})
+    std::vector<std::size_t> sizes{frame.type.size(), frame.radius.size(), frame.x.size(),
+                                   frame.y.size()};
+    if (frame.velocities)
+        sizes.insert(sizes.end(), {frame.vx.size(), frame.vy.size(), frame.omegaz.size()});
+    for (std::size_t size : sizes)
         if (size != n)
             throw RunError(path_ + ": dump frame at step " + std::to_string(frame.timestep) +
                            " has arrays of different lengths");
@@ -30,12 +34,18 @@ void LammpsDump::writeFrame(const LammpsDumpFrame& frame) {
                  static_cast<long long>(frame.timestep), n);
     std::fprintf(file_, "ITEM: BOX BOUNDS pp pp pp\n%.17g %.17g\n%.17g %.17g\n%.17g %.17g\n",
                  frame.xlo, frame.xhi, frame.ylo, frame.yhi, frame.zlo, frame.zhi);
-    std::fprintf(file_, "ITEM: ATOMS id type radius x y z vx vy vz omegaz\n");
+    std::fprintf(file_, frame.velocities ? "ITEM: ATOMS id type radius x y z vx vy vz omegaz\n"
+                                         : "ITEM: ATOMS id type radius x y z\n");
     for (std::size_t i = 0; i < n; ++i)
-        std::fprintf(file_, "%lld %d %.17g %.17g %.17g 0 %.17g %.17g 0 %.17g\n",
-                     static_cast<long long>(frame.id[i] + frame.idOffset), frame.type[i],
-                     frame.radius[i], frame.x[i], frame.y[i], frame.vx[i], frame.vy[i],
-                     frame.omegaz[i]);
+        if (!frame.velocities)
+            std::fprintf(file_, "%lld %d %.17g %.17g %.17g 0\n",
+                         static_cast<long long>(frame.id[i] + frame.idOffset), frame.type[i],
+                         frame.radius[i], frame.x[i], frame.y[i]);
+        else
+            std::fprintf(file_, "%lld %d %.17g %.17g %.17g 0 %.17g %.17g 0 %.17g\n",
+                         static_cast<long long>(frame.id[i] + frame.idOffset), frame.type[i],
+                         frame.radius[i], frame.x[i], frame.y[i], frame.vx[i], frame.vy[i],
+                         frame.omegaz[i]);
     if (std::ferror(file_) != 0)
         throw RunError(path_ + ": write failed (" + std::strerror(errno) + ")");
 }

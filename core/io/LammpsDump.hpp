@@ -18,6 +18,8 @@ struct LammpsDumpFrame {
     std::int64_t idOffset = 0;
     std::span<const std::int32_t> type;
     std::span<const double> radius, x, y, vx, vy, omegaz;
+    // false: a frame of positions only (`id type radius x y z`); vx, vy, omegaz are ignored.
+    bool velocities = true;
 };
 
 class LammpsDump {

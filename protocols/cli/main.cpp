@@ -13,6 +13,7 @@
 #include "protocols/EnsembleRunner.hpp"
 #include "protocols/ResultFile.hpp"
 #include "protocols/analysis/AnalyzeCommand.hpp"
+#include "protocols/cli/DumpCommand.hpp"
 #include "protocols/cli/SeriesPrinter.hpp"
 
 namespace {
@@ -142,6 +143,22 @@ int main(int argc, char** argv) {
                            "CSV table: load, drops, angular, radial, fits, avalanches, bins, "
                            "damage (default from --what)");
 
+    grains::DumpOptions dump;
+    bool dumpList = false;
+    auto* dumpCmd = app.add_subcommand(
+        "dump", "Write a stored particle frame for OVITO/LAMMPS (lammps) or ParaView (xdmf)");
+    dumpCmd->add_option("file", dump.file, "Result file (HDF5)")->required();
+    dumpCmd->add_option("--sample,-k", dump.sample, "Sample index, from 0")
+        ->check(CLI::NonNegativeNumber);
+    dumpCmd->add_option("--point,-p", dump.point, "Sweep point, from 0 (sweeps only)");
+    dumpCmd->add_option("--frame,-f", dump.frame,
+                        "Frame, from 0 (see --list); negative from the end, -1 (default) final");
+    dumpCmd->add_option("--format", dump.format, "lammps (default) or xdmf");
+    dumpCmd->add_option("--out,-o", dump.out,
+                        "Output file (default FILE.s<K>.f<F>.dump or .xmf beside FILE)");
+    dumpCmd->add_flag("--force", dump.force, "Replace existing output files");
+    dumpCmd->add_flag("--list", dumpList, "List the sample's frames (CSV) and write nothing");
+
     auto* sceneDoc = app.add_subcommand("scene-doc", "Print the scene format reference (markdown)");
     auto* sceneShow =
         app.add_subcommand("scene", "Print a scene fully resolved, every default filled in");
@@ -182,6 +199,14 @@ int main(int argc, char** argv) {
                 analyze.file = file;
                 grains::analyzeFile(analyze, std::cout);
             }
+            return 0;
+        }
+        if (dumpCmd->parsed()) {
+            if (dumpList) {
+                grains::printFrameList(dump, std::cout);
+                return 0;
+            }
+            std::fprintf(stderr, "grains: wrote %s\n", grains::writeDump(dump).c_str());
             return 0;
         }
         if (sceneDoc->parsed()) {

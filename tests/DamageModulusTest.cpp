@@ -64,6 +64,26 @@ TEST(DamageModulus, LastCycleIsUsed) {
     EXPECT_THROW(loopModulus(loop.record(), 1000), InputError);
 }
 
+// A creeping loop: a strain drift over the cycle ten times the oscillation's amplitude (a
+// loaded frictionless packing that still flows). The plain regression is tilted far off;
+// with removeDrift the drift goes and the storage modulus comes back, lag included, and a
+// drift-free loop is unchanged.
+TEST(DamageModulus, RemovingTheDriftRecoversACreepingLoop) {
+    for (double phi : {0.0, 0.3}) {
+        Loop loop(0.02, 1e-4, 37.0, phi, 1, 120);
+        const double amplitude = 1e-4 / (2.0 * 37.0);
+        for (std::size_t k = 0; k < loop.strain.size(); ++k)
+            loop.strain[k] += 10.0 * amplitude * static_cast<double>(k) / 120.0;
+        EXPECT_NEAR(loopModulus(loop.record(), 0, true).modulus, 37.0 * std::cos(phi), 1e-6);
+        EXPECT_LT(loopModulus(loop.record(), 0, false).modulus, 0.2 * 37.0);
+        const Loop clean(0.02, 1e-4, 37.0, phi, 1, 120);
+        EXPECT_NEAR(loopModulus(clean.record(), 0, true).modulus,
+                    loopModulus(clean.record(), 0, false).modulus, 1e-9);
+    }
+    const Loop tiny(0.02, 1e-4, 37.0, 0.0, 1, 4);
+    EXPECT_THROW(loopModulus(tiny.record(), 0, true), InputError);
+}
+
 // Samples of different stiffness G_0 in {30, 33, 36} with the same damage law: G = G_0 on
 // the three lowest levels (so the extrapolation to sigma = 0 is exact), then degraded.
 TEST(DamageModulus, DamageCurveRecoversPlantedDegradation) {

@@ -658,6 +658,8 @@ void measureDamage(const Hdf5File& f, const RunFile& run, const PointEntry& pt,
                    const AnalyzeOptions& o, DamageResult& r) {
     DamageModulusOptions dopt;
     dopt.g0Levels = o.g0Levels;
+    // The window is exactly one period of the last cycle; loaded samples may still creep.
+    dopt.removeDrift = true;
     DamageModulus damage(dopt);
     for (const SampleEntry& s : pt.samples) {
         const ProtocolEntry* p = firstProtocol(s, "oscillate");

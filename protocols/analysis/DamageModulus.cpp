@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include "core/Error.hpp"
@@ -28,9 +29,30 @@ MeanError meanError(const std::vector<double>& v) {
     return out;
 }
 
+// v minus the a + b k part of its least-squares fit by a + b k + c sin + d cos over one
+// period of n = v.size() samples.
+std::vector<double> withoutDrift(std::span<const double> v) {
+    const auto n = static_cast<Eigen::Index>(v.size());
+    Eigen::MatrixXd x(n, 4);
+    Eigen::VectorXd y(n);
+    for (Eigen::Index k = 0; k < n; ++k) {
+        const double phase =
+            2.0 * std::numbers::pi * static_cast<double>(k) / static_cast<double>(n);
+        x.row(k) << 1.0, static_cast<double>(k), std::sin(phase), std::cos(phase);
+        y(k) = v[static_cast<std::size_t>(k)];
+    }
+    const LinearFit f = fitLinear(x, y);
+    std::vector<double> out(v.size());
+    for (Eigen::Index k = 0; k < n; ++k)
+        out[static_cast<std::size_t>(k)] =
+            y(k) - f.coefficients(0) - f.coefficients(1) * static_cast<double>(k);
+    return out;
+}
+
 }  // namespace
 
-LoopModulus loopModulus(const OscillationRecord& record, std::size_t samplesPerCycle) {
+LoopModulus loopModulus(const OscillationRecord& record, std::size_t samplesPerCycle,
+                        bool removeDrift) {
     if (record.stress.size() != record.strain.size())
         throw InputError("DamageModulus: stress and strain lengths differ");
     std::size_t n = record.stress.size();
@@ -48,7 +70,10 @@ LoopModulus loopModulus(const OscillationRecord& record, std::size_t samplesPerC
     const std::span<const double> strain = record.strain.subspan(first, n);
     const auto [lo, hi] = std::minmax_element(strain.begin(), strain.end());
     if (!(*hi > *lo)) throw InputError("DamageModulus: strain does not vary over the loop");
-    const LinearFit line = fitLine(strain, stress);
+    if (removeDrift && n < 5)
+        throw InputError("DamageModulus: removing the drift needs at least 5 samples per loop");
+    const LinearFit line =
+        removeDrift ? fitLine(withoutDrift(strain), withoutDrift(stress)) : fitLine(strain, stress);
     LoopModulus out;
     out.modulus = 0.5 * line.coefficients(1);
     out.modulusStdErr = 0.5 * line.standardError(1);
@@ -89,7 +114,8 @@ std::vector<LoopModulus> DamageModulus::addSample(std::span<const OscillationRec
         throw InputError("DamageModulus: sample has " + std::to_string(levels.size()) +
                          " levels, earlier ones " + std::to_string(moduli_.front().size()));
     std::vector<LoopModulus> m;
-    for (const OscillationRecord& r : levels) m.push_back(loopModulus(r, options_.samplesPerCycle));
+    for (const OscillationRecord& r : levels)
+        m.push_back(loopModulus(r, options_.samplesPerCycle, options_.removeDrift));
     std::sort(m.begin(), m.end(),
               [](const LoopModulus& a, const LoopModulus& b) { return a.level < b.level; });
     const double g0 = intactModulus(m, options_.g0Levels);

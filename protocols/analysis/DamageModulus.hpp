@@ -9,6 +9,14 @@
 // part of the response averages out rather than tilting the estimate, and every sample of
 // the cycle is used, not only its turning points.
 //
+// Creep: a loaded packing may still flow during the cycle (frictionless samples at a fair
+// fraction of sigma_f do), and a strain drift of the order of the oscillation amplitude
+// tilts that regression towards zero. With removeDrift, each signal over the window is
+// fitted by a + b k + c sin(2 pi k / n) + d cos(2 pi k / n) (k the sample index, the window
+// taken as one period of n samples) and only a + b k is subtracted before the regression:
+// a linear drift goes, the loop (harmonic at the drive frequency) stays, and for a drift-free
+// loop the result is the same.
+//
 // G_0 (the sigma -> 0 limit): per sample, the intercept at sigma = 0 of the straight line
 // fitted to G(sigma) over the g0Levels lowest levels (default 3; 1 takes the lowest level
 // itself). Extrapolation because even the lowest level is already loaded; only a few
@@ -42,6 +50,7 @@ struct DamageModulusOptions {
     std::size_t samplesPerCycle =
         0;  // > 0: use the last samplesPerCycle samples; 0: the whole record
     std::size_t g0Levels = 3;
+    bool removeDrift = false;  // subtract a linear strain (and stress) drift over the window
 };
 
 // Standard errors are NaN with fewer than two samples.
@@ -61,7 +70,8 @@ struct DamageCurve {
 
 // Throws InputError on mismatched lengths, fewer than 3 samples in the loop or no strain
 // variation.
-LoopModulus loopModulus(const OscillationRecord& record, std::size_t samplesPerCycle = 0);
+LoopModulus loopModulus(const OscillationRecord& record, std::size_t samplesPerCycle = 0,
+                        bool removeDrift = false);
 
 class DamageModulus {
   public:

@@ -8,6 +8,7 @@
 #include "core/io/AtomicFile.hpp"
 #include "core/io/Hdf5File.hpp"
 #include "kernels/PairForceSimd.hpp"
+#include "protocols/LiveResultFile.hpp"
 #include "protocols/SampleRecordIo.hpp"
 
 namespace grains {
@@ -56,6 +57,7 @@ void writeSamplePart(const std::string& partPath, const SampleRecord& record,
         discardTemporary(tmp);
         throw;
     }
+    refreshLiveFile(std::filesystem::path(partPath).parent_path().string());
 }
 
 bool samplePartComplete(const std::string& partPath) {

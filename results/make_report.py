@@ -30,13 +30,19 @@ def fmt(v, e=np.nan, f=".3g"):
     return s
 
 
-def near(v, e, target, what="within 2 s.e."):
-    """Verdict of v +- e against a target value: agreement within two standard errors."""
+ANGLE_TOL = 2.5  # degrees: the paper quotes its angles as round numbers read off the figures
+
+
+def near(v, e, target, tol=0.0):
+    """Verdict of v +- e against a target value: agreement within two standard errors (plus
+    tol, the precision of the paper's own number)."""
     if v is None or not np.isfinite(v):
         return CANNOT + " (not measured)"
     if e is None or not np.isfinite(e) or e <= 0:
         return CANNOT + " (no error bar)"
-    return AGREE if abs(v - target) <= 2 * e else DISAGREE + f" ({abs(v - target) / e:.1f} s.e. off)"
+    if abs(v - target) <= 2 * e + tol:
+        return AGREE
+    return DISAGREE + f" ({max(abs(v - target) - tol, 0) / e:.1f} s.e. beyond)"
 
 
 class Report:
@@ -135,7 +141,8 @@ def correlation_claims(rep, runs):
     if pk0:
         rep.claim("4b,e", "μ = 0: four-fold pattern, lobes at 45° and 135°",
                   f"θ_peak = {fmt(pk0[0], pk0[1], '.1f')}°, {fmt(pk0[2], pk0[3], '.1f')}°",
-                  ens(p0), f"45°: {near(pk0[0], pk0[1], 45)}; 135°: {near(pk0[2], pk0[3], 135)}")
+                  ens(p0), f"45°: {near(pk0[0], pk0[1], 45, ANGLE_TOL)}; "
+                  f"135°: {near(pk0[2], pk0[3], 135, ANGLE_TOL)}")
     c4 = p0["correlation/cos4"].attrs
     rep.claim("4b", "μ = 0: C(θ) ∝ −cos 4θ (quadrupole)",
               f"−cos 4θ amplitude {fmt(c4['amplitude'], c4['amplitude_jackknife_err'])}, "
@@ -148,8 +155,9 @@ def correlation_claims(rep, runs):
         rep.claim("4d,f", "μ = 0.4: maxima tilted to θ ≈ 60° (and 120°), not the Mohr-Coulomb "
                   f"{mc:.1f}°", f"θ_peak = {fmt(pk4[0], pk4[1], '.1f')}°, "
                   f"{fmt(pk4[2], pk4[3], '.1f')}°", ens(p4),
-                  f"60°: {near(pk4[0], pk4[1], 60)}; 120°: {near(pk4[2], pk4[3], 120)}; "
-                  f"vs MC {mc:.1f}°: {near(pk4[0], pk4[1], mc)}")
+                  f"60°: {near(pk4[0], pk4[1], 60, ANGLE_TOL)}; "
+                  f"120°: {near(pk4[2], pk4[3], 120, ANGLE_TOL)}; "
+                  f"MC {mc:.1f}°: {near(pk4[0], pk4[1], mc)}")
     f = p0["correlation/fits"].attrs
     span = f["r_max"] / f["r_min"]
     short = span < 10
@@ -276,6 +284,31 @@ def damage_claims(rep, runs):
               " (rule: D at the highest level > 2 s.e. and above μ = 0's by 2 s.e.)")
 
 
+def observations(runs):
+    """Facts of the data that qualify the table (counts and cross-checks), from the files."""
+    out = ["## Observations", ""]
+    strain, stress = runs.get("strain"), runs.get("stress")
+    if strain is not None:
+        for pt in strain.points:
+            if not pt.has("strain"):
+                out.append(f"- μ = {pt.mu:g}: no usable drops.")
+                continue
+            a = pt["strain"].attrs
+            out.append(f"- μ = {pt.mu:g}: {a['drops_recorded']} stress drops above the snapshot "
+                       f"threshold in {pt.samples} samples ({a['drops_recorded'] / pt.samples:.1f} "
+                       f"per sample), {a['drops_used']} used for the correlations.")
+    if strain is not None and stress is not None:
+        for mu in (0.0, 0.4):
+            a, b = strain.point(mu), stress.point(mu)
+            if a is None or b is None or not a.has("load") or not b.has("load"):
+                continue
+            sc = b["load/stress_controlled"].attrs
+            out.append(f"- μ = {mu:g}: σ_f is {fmt(a['load'].attrs['sigma_f'], a['load'].attrs['sigma_f_err'])} "
+                       f"under strain control and {fmt(sc['sigma_f'], sc['sigma_f_err'])} under stress "
+                       "control (failure = strain rate above the protocol's threshold).")
+    return out
+
+
 def drop_rule(runs):
     """How grains analyze chose the drops, from what it recorded."""
     strain = runs.get("strain")
@@ -344,7 +377,8 @@ def main():
          "The paper's statistics come from N = 6400 disks and 100+ samples per point; ours from "
          "the much smaller ensembles listed below, so every verdict is about *this* ensemble. "
          "Verdict rules: a value \"agrees\" with the paper's number when it lies within two "
-         "standard errors of it; \"disagrees\" otherwise; \"cannot tell\" when there is no error "
+         f"standard errors of it (angles: plus {ANGLE_TOL:g}°, as the paper quotes round angles); "
+         "\"disagrees\" otherwise; \"cannot tell\" when there is no error "
          "bar (too few samples for a jackknife), too few events, or a fit range too short for an "
          "exponent. Errors: standard errors over samples (load, damage), jackknife over samples "
          "(θ_peak, cos 4θ amplitude), bootstrap over drops (ν), least-squares (S_max fits).", "",
@@ -352,6 +386,21 @@ def main():
     for row in rep.rows:
         L.append("| " + " | ".join(str(c).replace("|", "\\|") for c in row) + " |")
     L.append("")
+    dis = [r for r in rep.rows if r[4].startswith(DISAGREE) or (DISAGREE in r[4] and
+                                                                  not r[4].startswith(CANNOT))]
+    cant = [r for r in rep.rows if r[4].startswith(CANNOT)]
+    L += ["## Summary", ""]
+    agree = [r for r in rep.rows if r not in dis and r not in cant and r[4] != "—"]
+    L.append(f"{len(rep.rows)} rows: {len(agree)} agree, "
+             f"{len(dis)} disagree at least in part, {len(cant)} cannot be decided with this "
+             "ensemble.")
+    if dis:
+        L += ["", "Where we disagree with the paper:", ""]
+        L += [f"- Fig. {r[0]}: {r[1]} — measured {r[2]}." for r in dis]
+    if cant:
+        L += ["", "Where the ensemble is too small (or the box too short) to tell:", ""]
+        L += [f"- Fig. {r[0]}: {r[1]} — {r[4]}." for r in cant]
+    L += [""] + observations(runs) + [""]
     if rep.notes:
         L += ["Notes:", ""] + [f"- {n}" for n in rep.notes] + [""]
     L += ensemble_section(runs, a.timing)

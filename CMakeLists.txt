@@ -6,7 +6,7 @@ project(grains VERSION 0.1.0 LANGUAGES C CXX)
 option(GRAINS_NATIVE "Compile with -march=native (the SIMD width follows the host)" ON)
 option(GRAINS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GRAINS_BUILD_BENCH "Build the Google Benchmark suites" ON)
-option(GRAINS_MPI "Build the MPI ensemble path (OpenMPI)" OFF)
+option(GRAINS_MPI "Build grains-mpi, the MPI ensemble front end (when MPI is found)" ON)
 option(GRAINS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
@@ -30,15 +30,20 @@ find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 if(GRAINS_MPI)
-  find_package(MPI REQUIRED COMPONENTS CXX)
+  find_package(MPI COMPONENTS CXX)
+  if(NOT MPI_CXX_FOUND)
+    message(STATUS "grains: MPI not found; grains-mpi is not built")
+  endif()
 endif()
 
-# Provenance: commit and flags are baked into the binary and stored in every output file.
-execute_process(COMMAND git -C ${CMAKE_SOURCE_DIR} describe --always --dirty --abbrev=12
-                OUTPUT_VARIABLE GRAINS_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT GRAINS_GIT_COMMIT)
-  set(GRAINS_GIT_COMMIT "unknown")
-endif()
+# Provenance: commit and flags are baked into the binary and stored in every output file;
+# the commit is read at every build (cmake/GitCommit.cmake), not once at configure time.
+set(GRAINS_GIT_COMMIT_HEADER ${CMAKE_BINARY_DIR}/generated/GrainsGitCommit.hpp)
+add_custom_target(grains_git_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUT=${GRAINS_GIT_COMMIT_HEADER}
+          -P ${CMAKE_SOURCE_DIR}/cmake/GitCommit.cmake
+  BYPRODUCTS ${GRAINS_GIT_COMMIT_HEADER}
+  COMMENT "grains: reading the git commit")
 
 add_library(grains_warnings INTERFACE)
 target_compile_options(grains_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
@@ -59,8 +64,10 @@ endif()
 file(GLOB_RECURSE GRAINS_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_SOURCE_DIR}/core/*.cpp ${CMAKE_SOURCE_DIR}/kernels/*.cpp
      ${CMAKE_SOURCE_DIR}/protocols/*.cpp)
-list(FILTER GRAINS_SOURCES EXCLUDE REGEX ".*/protocols/cli/main\\.cpp$")
+list(FILTER GRAINS_SOURCES EXCLUDE REGEX ".*/protocols/(cli/main|mpi/.*)\\.cpp$")
 add_library(grains_engine STATIC ${GRAINS_SOURCES})
+add_dependencies(grains_engine grains_git_commit)
+target_include_directories(grains_engine PRIVATE ${CMAKE_BINARY_DIR}/generated)
 # GCC 12 reports the deliberately undefined registers of its own AVX-512 intrinsics
 # (_mm512_undefined_pd) as uninitialised once they are inlined into the SIMD kernels.
 set_source_files_properties(kernels/PairForceSimdSeed.cpp kernels/PairForceSimdLammps.cpp
@@ -72,16 +79,19 @@ target_link_libraries(grains_engine
   PRIVATE grains_warnings)
 target_include_directories(grains_engine SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS} ${GRAINS_XSIMD_INCLUDES})
 target_compile_definitions(grains_engine PUBLIC ${HDF5_C_DEFINITIONS}
-  GRAINS_VERSION="${PROJECT_VERSION}" GRAINS_GIT_COMMIT="${GRAINS_GIT_COMMIT}"
+  GRAINS_VERSION="${PROJECT_VERSION}"
   GRAINS_CXX_FLAGS="${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_RELEASE}$<$<BOOL:${GRAINS_NATIVE}>: -march=native>"
   GRAINS_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
-if(GRAINS_MPI)
-  target_link_libraries(grains_engine PUBLIC MPI::MPI_CXX)
-  target_compile_definitions(grains_engine PUBLIC GRAINS_HAVE_MPI=1)
-endif()
-
 add_executable(grains protocols/cli/main.cpp)
 target_link_libraries(grains PRIVATE grains_engine grains_warnings)
+
+# The same front end with the samples shared among MPI ranks (protocols/mpi/); only the
+# front end links MPI, so the engine and `grains` stay free of it.
+if(GRAINS_MPI AND MPI_CXX_FOUND)
+  add_executable(grains-mpi protocols/cli/main.cpp protocols/mpi/MpiWorkerGroup.cpp)
+  target_link_libraries(grains-mpi PRIVATE grains_engine grains_warnings MPI::MPI_CXX)
+  target_compile_definitions(grains-mpi PRIVATE GRAINS_HAVE_MPI=1)
+endif()
 
 if(GRAINS_BUILD_TESTS)
   enable_testing()

@@ -2,6 +2,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <filesystem>
@@ -54,22 +55,10 @@ std::string manifestText(const std::string& sceneText, const RunOptions& o) {
            sceneText;
 }
 
-}  // namespace
-
-RunSummary runEnsemble(const SceneConfig& sceneIn, const RunOptions& o,
-                       const std::atomic<bool>* cancel) {
-    const auto start = std::chrono::steady_clock::now();
-    SceneConfig scene = sceneIn;
-    if (o.seed) scene.system.seed = *o.seed;
-    if (o.samples < 1) throw InputError("--samples must be at least 1");
-    if (o.shardCount < 1 || o.shardIndex < 0 || o.shardIndex >= o.shardCount)
-        throw InputError("--shard i/K needs 0 <= i < K");
-    checkTimeStep(scene);
-    for (double mu : scene.sweep.mu) checkTimeStep(sceneAtPoint(scene, mu, std::nullopt));
-    const std::string sceneText = renderResolvedScene(scene);
-    const fs::path out(o.out), parts(o.out + ".parts");
-    const std::string manifest = manifestText(sceneText, o);
-
+// Checks that the output and parts directory allow this run (new, --force or --resume) and
+// creates the parts directory with its manifest for a new run.
+void prepareParts(const RunOptions& o, const fs::path& out, const fs::path& parts,
+                  const std::string& manifest) {
     if (o.resume) {
         if (!fs::exists(parts / "manifest.txt")) {
             if (fs::exists(out)) throw InputError(o.out + ": already complete, nothing to resume");
@@ -94,6 +83,43 @@ RunSummary runEnsemble(const SceneConfig& sceneIn, const RunOptions& o,
         fs::remove_all(parts);
         fs::create_directories(parts);
         std::ofstream(parts / "manifest.txt") << "created = \"" << utcNow() << "\"\n" << manifest;
+    }
+}
+
+}  // namespace
+
+RunSummary runEnsemble(const SceneConfig& sceneIn, const RunOptions& o,
+                       const std::atomic<bool>* cancel) {
+    const auto start = std::chrono::steady_clock::now();
+    SceneConfig scene = sceneIn;
+    if (o.seed) scene.system.seed = *o.seed;
+    if (o.samples < 1) throw InputError("--samples must be at least 1");
+    if (o.shardCount < 1 || o.shardIndex < 0 || o.shardIndex >= o.shardCount)
+        throw InputError("--shard i/K needs 0 <= i < K");
+    checkTimeStep(scene);
+    for (double mu : scene.sweep.mu) checkTimeStep(sceneAtPoint(scene, mu, std::nullopt));
+    const std::string sceneText = renderResolvedScene(scene);
+    const fs::path out(o.out), parts(o.out + ".parts");
+    const std::string manifest = manifestText(sceneText, o);
+
+    // Member 0 checks and prepares the parts directory; the others wait for its verdict.
+    static const WorkerGroup solo;
+    const WorkerGroup& group = o.group ? *o.group : solo;
+    std::string setupError;
+    bool setupInputError = true;
+    if (group.rank() == 0) {
+        try {
+            prepareParts(o, out, parts, manifest);
+        } catch (const InputError& e) {
+            setupError = e.what();
+        } catch (const std::exception& e) {
+            setupError = e.what(), setupInputError = false;
+        }
+    }
+    if (!group.allSucceeded(setupError.empty())) {
+        if (group.rank() != 0) setupError = "rank 0 refused the run (see its message)";
+        if (setupInputError) throw InputError(setupError);
+        throw RunError(setupError);
     }
     const std::string manifestNow = readFile(parts / "manifest.txt");
     const std::string created = manifestNow.substr(11, manifestNow.find('"', 11) - 11);
@@ -120,20 +146,26 @@ RunSummary runEnsemble(const SceneConfig& sceneIn, const RunOptions& o,
             }
             ++point;
         }
-    std::vector<const WorkItem*> mine, pending;
+    // The shard's items; this member runs every group.size()-th of them.
+    std::vector<const WorkItem*> shardItems, mine, pending;
     for (std::size_t w = 0; w < all.size(); ++w)
         if (static_cast<int>(w % static_cast<std::size_t>(o.shardCount)) == o.shardIndex)
-            mine.push_back(&all[w]);
+            shardItems.push_back(&all[w]);
+    for (std::size_t w = 0; w < shardItems.size(); ++w)
+        if (static_cast<int>(w % static_cast<std::size_t>(group.size())) == group.rank())
+            mine.push_back(shardItems[w]);
     for (const WorkItem* w : mine)
         if (!samplePartComplete(w->part)) pending.push_back(w);
 
     RunSummary summary;
     summary.samplesSkipped = static_cast<std::int64_t>(mine.size() - pending.size());
-    const int cores = o.threads > 0 ? o.threads : omp_get_num_procs();
+    // Members of a group share the machine's cores unless --threads says otherwise.
+    const int cores = o.threads > 0 ? o.threads : std::max(1, omp_get_num_procs() / group.size());
     const bool samplesInParallel = static_cast<int>(pending.size()) >= cores && cores > 1;
     const int workers = samplesInParallel ? cores : 1;
     const int threadsPerSample = samplesInParallel ? 1 : cores;
-    Progress progress(static_cast<std::int64_t>(mine.size()), summary.samplesSkipped, o.progress);
+    Progress progress(static_cast<std::int64_t>(mine.size()), summary.samplesSkipped,
+                      o.progress && group.rank() == 0);
     if (summary.samplesSkipped > 0)
         progress.note("grains: resuming: " + std::to_string(summary.samplesSkipped) + " of " +
                       std::to_string(mine.size()) + " samples already finished");
@@ -163,7 +195,9 @@ RunSummary runEnsemble(const SceneConfig& sceneIn, const RunOptions& o,
         }
     }
     progress.finish();
-    if (cancel && cancel->load())
+    const bool cancelled = cancel && cancel->load();
+    const bool everyoneDone = group.allSucceeded(firstError.empty() && !cancelled);
+    if (cancelled)
         throw RunError("interrupted; finished samples are kept in " + parts.string() +
                        "; rerun with --resume to finish");
     if (!firstError.empty()) {
@@ -171,6 +205,9 @@ RunSummary runEnsemble(const SceneConfig& sceneIn, const RunOptions& o,
         throw RunError(firstError + " (finished samples are kept in " + parts.string() +
                        "; --resume continues)");
     }
+    if (!everyoneDone)
+        throw RunError("another rank failed (see its message); finished samples are kept in " +
+                       parts.string() + "; --resume continues");
     summary.samplesRun = static_cast<std::int64_t>(pending.size());
 
     RunProvenance prov;
@@ -183,9 +220,20 @@ RunSummary runEnsemble(const SceneConfig& sceneIn, const RunOptions& o,
     prov.effects = describe(selectEffects(scene.contact, scene.drag, scene.effects));
     prov.shard = std::to_string(o.shardIndex) + "/" + std::to_string(o.shardCount);
     std::vector<std::pair<SamplePlace, std::string>> finished;
-    for (const WorkItem* w : mine) finished.emplace_back(w->place, w->part);
-    assembleResultFile(o.out, prov, finished);
-    fs::remove_all(parts);
+    for (const WorkItem* w : shardItems) finished.emplace_back(w->place, w->part);
+    std::string assemblyError;
+    if (group.rank() == 0) {
+        try {
+            assembleResultFile(o.out, prov, finished);
+            fs::remove_all(parts);
+        } catch (const std::exception& e) {
+            assemblyError = e.what();
+        }
+    }
+    if (!group.allSucceeded(assemblyError.empty()))
+        throw RunError(group.rank() == 0
+                           ? assemblyError
+                           : "rank 0 could not assemble the result (see its message)");
     summary.wallSeconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return summary;

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "core/config/SceneConfig.hpp"
+#include "protocols/WorkerGroup.hpp"
 
 namespace grains {
 
@@ -21,6 +22,7 @@ struct RunOptions {
     bool progress = true;
     int shardIndex = 0, shardCount = 1;  // --shard i/K
     std::string command;                 // the command line, for provenance
+    const WorkerGroup* group = nullptr;  // the MPI ranks sharing the run (null: this process)
 };
 
 struct RunSummary {

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <map>
 
+#include "GrainsGitCommit.hpp"
 #include "core/Error.hpp"
 #include "core/io/AtomicFile.hpp"
 #include "core/io/Hdf5File.hpp"

@@ -5,6 +5,10 @@ target_link_libraries(grains_tests PRIVATE grains_engine grains_warnings GTest::
 target_compile_definitions(grains_tests PRIVATE
   GRAINS_SOURCE_DIR="${CMAKE_SOURCE_DIR}" GRAINS_BINARY="$<TARGET_FILE:grains>")
 add_dependencies(grains_tests grains)
+if(TARGET grains-mpi)
+  target_compile_definitions(grains_tests PRIVATE GRAINS_MPI_BINARY="$<TARGET_FILE:grains-mpi>")
+  add_dependencies(grains_tests grains-mpi)
+endif()
 include(GoogleTest)
 # Passive waiting: on a loaded 2-core machine libgomp's spinning threads steal the cores
 # their partners need, and a two-thread test takes seconds instead of milliseconds.

@@ -15,10 +15,14 @@
 #include "protocols/analysis/AnalyzeCommand.hpp"
 #include "protocols/cli/DumpCommand.hpp"
 #include "protocols/cli/SeriesPrinter.hpp"
+#ifdef GRAINS_HAVE_MPI
+#include "protocols/mpi/MpiWorkerGroup.hpp"
+#endif
 
 namespace {
 
 std::atomic<bool> gCancel{false};
+const grains::WorkerGroup* gGroup = nullptr;  // the MPI ranks of grains-mpi; null in grains
 
 void onSignal(int) {
     gCancel = true;
@@ -34,27 +38,38 @@ int runCommand(const std::string& scenePath, grains::RunOptions options) {
     grains::SceneConfig scene =
         scenePath.empty() ? grains::defaultScene() : grains::parseSceneFile(scenePath);
     if (options.out.empty()) options.out = "grains_run.h5";
+    options.group = gGroup;
+    const bool speaks = !gGroup || gGroup->rank() == 0;
     const auto effects = grains::selectEffects(scene.contact, scene.drag, scene.effects);
-    std::fprintf(stderr,
-                 "grains %s\n  build: %s\n  scene: %s, %lld samples, effects %s, dt %.3g (stable "
-                 "below %.3g)\n  out: %s\n",
-                 grains::grainsVersion().c_str(), grains::buildDescription().c_str(),
-                 scenePath.empty() ? "(built-in default)" : scenePath.c_str(),
-                 static_cast<long long>(options.samples), grains::describe(effects).c_str(),
-                 scene.run.dt, grains::stableTimeStep(scene), options.out.c_str());
+    if (speaks)
+        std::fprintf(
+            stderr,
+            "grains %s\n  build: %s\n  scene: %s, %lld samples, effects %s, dt %.3g (stable "
+            "below %.3g)\n  out: %s\n",
+            grains::grainsVersion().c_str(), grains::buildDescription().c_str(),
+            scenePath.empty() ? "(built-in default)" : scenePath.c_str(),
+            static_cast<long long>(options.samples), grains::describe(effects).c_str(),
+            scene.run.dt, grains::stableTimeStep(scene), options.out.c_str());
+    if (speaks && gGroup)
+        std::fprintf(stderr, "  MPI: %d ranks share the samples\n", gGroup->size());
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
     const auto summary = grains::runEnsemble(scene, options, &gCancel);
-    std::fprintf(stderr, "grains: %lld samples run, %lld resumed, %.1f s; wrote %s\n",
-                 static_cast<long long>(summary.samplesRun),
-                 static_cast<long long>(summary.samplesSkipped), summary.wallSeconds,
-                 options.out.c_str());
+    if (speaks)
+        std::fprintf(stderr, "grains: %lld samples run, %lld resumed, %.1f s; wrote %s\n",
+                     static_cast<long long>(summary.samplesRun),
+                     static_cast<long long>(summary.samplesSkipped), summary.wallSeconds,
+                     options.out.c_str());
     return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+#ifdef GRAINS_HAVE_MPI
+    grains::MpiWorkerGroup mpi(&argc, &argv);
+    gGroup = &mpi;
+#endif
     CLI::App app{
         "grains: two-dimensional discrete-element simulation of frictional disks.\n"
         "Runs the protocols of a scene (TOML) over ensembles of samples and writes one HDF5 file."};

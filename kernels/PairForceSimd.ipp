@@ -13,6 +13,8 @@ namespace simd {
 using Arch = xsimd::default_arch;
 using Batch = xsimd::batch<double, Arch>;
 inline constexpr std::size_t W = Batch::size;
+// 1 - 2^-40: a squared comparison this far below the bound decides a sqrt comparison exactly.
+inline constexpr double kBelowOne = 1.0 - 0x1p-40;
 
 // Gathers base[idx[l]] for the W lanes: one vgatherdpd on AVX-512 and AVX2.
 inline Batch gather(const double* base, const std::int32_t* idx) {
@@ -71,9 +73,14 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
     // Cost per pair: 12 gathers (8 without velocities), ~60 flops with friction, 5 stores.
     for (std::size_t k = begin; k < end; k += W) {
         const std::size_t valid = std::min(W, end - k);
-        for (std::size_t l = 0; l < W; ++l) {
-            ii[l] = in.pairI[k + std::min(l, valid - 1)];
-            jj[l] = in.pairJ[k + std::min(l, valid - 1)];
+        if (valid == W) {  // full blocks gather straight from the list
+            std::copy_n(in.pairI + k, W, ii);
+            std::copy_n(in.pairJ + k, W, jj);
+        } else {
+            for (std::size_t l = 0; l < W; ++l) {
+                ii[l] = in.pairI[k + std::min(l, valid - 1)];
+                jj[l] = in.pairJ[k + std::min(l, valid - 1)];
+            }
         }
         const Batch xi = simd::gather(in.x, ii), xj = simd::gather(in.x, jj);
         const Batch yi = simd::gather(in.y, ii), yj = simd::gather(in.y, jj);
@@ -125,7 +132,8 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
                         hx = -eny * xi0;
                         hy = enx * xi0;
                     }
-                    const Batch hmag = xsimd::sqrt(hx * hx + hy * hy);
+                    // |h| != 0 exactly when |h|^2 != 0: the reference's sqrt is not needed.
+                    const Batch hmag2 = hx * hx + hy * hy;
                     if constexpr (kProj) {
                         if (updateHistory) {
                             const Batch hn = hx * enx + hy * eny;
@@ -135,22 +143,36 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
                     }
                     if constexpr (kTotal) {
                         Batch fsx = -kt * hx + dragx, fsy = -kt * hy + dragy;
-                        const Batch fs = xsimd::sqrt(fsx * fsx + fsy * fsy);
+                        const Batch fs2 = fsx * fsx + fsy * fsy;
                         const Batch fcap = mu * xsimd::abs(fn);
-                        slides = touch && (fs > fcap);
-                        const auto rescale = slides && (hmag != zero);
-                        const Batch s = xsimd::select(slides, fcap / fs, one);
-                        hx = xsimd::select(rescale, s * (hx - dragx * invKt) + dragx * invKt, hx);
-                        hy = xsimd::select(rescale, s * (hy - dragy * invKt) + dragy * invKt, hy);
-                        ftx = xsimd::select(slides, xsimd::select(rescale, fsx * s, zero), fsx);
-                        fty = xsimd::select(slides, xsimd::select(rescale, fsy * s, zero), fsy);
+                        ftx = fsx;
+                        fty = fsy;
+                        // Most blocks have no sliding lane, and |f_s|^2 below fcap^2 (1 - 2^-40)
+                        // proves sqrt(|f_s|^2) <= fcap after rounding: the sqrt and the
+                        // division are only paid when some lane may slide. Same bits.
+                        if (!xsimd::all(!touch || (fs2 < fcap * fcap * simd::kBelowOne))) {
+                            const Batch fs = xsimd::sqrt(fs2);
+                            slides = touch && (fs > fcap);
+                            const auto rescale = slides && (hmag2 != zero);
+                            const Batch s = xsimd::select(slides, fcap / fs, one);
+                            hx = xsimd::select(rescale, s * (hx - dragx * invKt) + dragx * invKt,
+                                               hx);
+                            hy = xsimd::select(rescale, s * (hy - dragy * invKt) + dragy * invKt,
+                                               hy);
+                            ftx = xsimd::select(slides, xsimd::select(rescale, fsx * s, zero), fsx);
+                            fty = xsimd::select(slides, xsimd::select(rescale, fsy * s, zero), fsy);
+                        }
                     } else {
-                        const Batch fspring = kt * xsimd::sqrt(hx * hx + hy * hy);
                         const Batch fcap = mu * kn * delta;
-                        slides = touch && (fspring > fcap);
-                        const Batch s = xsimd::select(slides, fcap / fspring, one);
-                        hx = hx * s;
-                        hy = hy * s;
+                        const Batch h2 = hx * hx + hy * hy;  // after the projection
+                        // As above: (k_t |h|)^2 clearly below fcap^2 cannot slide.
+                        if (!xsimd::all(!touch || (kt * kt * h2 < fcap * fcap * simd::kBelowOne))) {
+                            const Batch fspring = kt * xsimd::sqrt(h2);
+                            slides = touch && (fspring > fcap);
+                            const Batch s = xsimd::select(slides, fcap / fspring, one);
+                            hx = hx * s;
+                            hy = hy * s;
+                        }
                         ftx = -kt * hx + dragx;
                         fty = -kt * hy + dragy;
                     }

@@ -66,17 +66,23 @@ file(GLOB_RECURSE GRAINS_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_SOURCE_DIR}/protocols/*.cpp)
 list(FILTER GRAINS_SOURCES EXCLUDE REGEX ".*/protocols/(cli/main|mpi/.*)\\.cpp$")
 add_library(grains_engine STATIC ${GRAINS_SOURCES})
+# Installed and exported as grains::grains (libgrains.a); docs/library.md.
+add_library(grains::grains ALIAS grains_engine)
+set_target_properties(grains_engine PROPERTIES EXPORT_NAME grains OUTPUT_NAME grains)
+target_compile_features(grains_engine PUBLIC cxx_std_20)
 add_dependencies(grains_engine grains_git_commit)
 target_include_directories(grains_engine PRIVATE ${CMAKE_BINARY_DIR}/generated)
 # GCC 12 reports the deliberately undefined registers of its own AVX-512 intrinsics
 # (_mm512_undefined_pd) as uninitialised once they are inlined into the SIMD kernels.
 set_source_files_properties(kernels/PairForceSimdSeed.cpp kernels/PairForceSimdLammps.cpp
   PROPERTIES COMPILE_OPTIONS "-Wno-uninitialized;-Wno-maybe-uninitialized")
-target_include_directories(grains_engine PUBLIC ${CMAKE_SOURCE_DIR})
+include(GNUInstallDirs)
+target_include_directories(grains_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}>
+                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/grains>)
 target_link_libraries(grains_engine
   PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus CLI11::CLI11
          PkgConfig::FFTW3 ${HDF5_C_LIBRARIES} grains_flags
-  PRIVATE grains_warnings)
+  PRIVATE $<BUILD_INTERFACE:grains_warnings>)
 target_include_directories(grains_engine SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS} ${GRAINS_XSIMD_INCLUDES})
 target_compile_definitions(grains_engine PUBLIC ${HDF5_C_DEFINITIONS}
   GRAINS_VERSION="${PROJECT_VERSION}"
@@ -92,6 +98,23 @@ if(GRAINS_MPI AND MPI_CXX_FOUND)
   target_link_libraries(grains-mpi PRIVATE grains_engine grains_warnings MPI::MPI_CXX)
   target_compile_definitions(grains-mpi PRIVATE GRAINS_HAVE_MPI=1)
 endif()
+
+# Install: the grains binary, the engine library with its headers, and the CMake package
+# (cmake/grainsConfig.cmake.in) for find_package(grains).
+include(CMakePackageConfigHelpers)
+set(GRAINS_PACKAGE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/grains)
+install(TARGETS grains RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS grains_engine grains_flags EXPORT grainsTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY core kernels protocols DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/grains
+        FILES_MATCHING PATTERN "*.hpp" PATTERN "*.ipp")
+install(EXPORT grainsTargets NAMESPACE grains:: DESTINATION ${GRAINS_PACKAGE_DIR})
+configure_package_config_file(cmake/grainsConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/grainsConfig.cmake INSTALL_DESTINATION ${GRAINS_PACKAGE_DIR})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/grainsConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/grainsConfig.cmake ${CMAKE_BINARY_DIR}/grainsConfigVersion.cmake
+        DESTINATION ${GRAINS_PACKAGE_DIR})
 
 if(GRAINS_BUILD_TESTS)
   enable_testing()

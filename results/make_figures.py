@@ -93,7 +93,7 @@ def fig3(runs, out):
             im = draw_strain_map(axes[1, col], pt)
             fig.colorbar(im, ax=axes[1, col], shrink=0.8)
     fig.suptitle("Fig. 3: strain-controlled load curves (black $\\sigma$, red $\\epsilon_v$; "
-                 "bold: sample 0) and the local shear strain of a typical post-peak drop")
+                 "bold: sample 0) and the local shear strain of a typical post-peak drop", fontsize=10)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "fig3_load_curves_strain_maps.png"), dpi=130)
     plt.close(fig)
@@ -187,7 +187,7 @@ def fig4(runs, out):
         map_panel(axes[row, 2], fig, pt)
         axes[row, 2].set_title(f"$C_\\epsilon(\\vec r)$, $\\mu={mu:g}$", fontsize=9)
     fig.suptitle("Fig. 4: strain correlations of post-peak drops (top $\\mu=0$, bottom "
-                 "$\\mu=0.4$); grey band: power-law fit range")
+                 "$\\mu=0.4$); grey band: power-law fit range", fontsize=10)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "fig4_correlations.png"), dpi=130)
     plt.close(fig)
@@ -221,7 +221,7 @@ def fig5(runs, out):
         ins.set_ylabel("$D$", fontsize=7)
         ins.tick_params(labelsize=6)
     fig.suptitle("Fig. 5: shear modulus from the oscillation loops against the mean stress; "
-                 "inset: damage $D=1-G/G_0$ against $\\Delta=1-\\sigma/\\sigma_f$")
+                 "inset: damage $D=1-G/G_0$ against $\\Delta=1-\\sigma/\\sigma_f$", fontsize=10)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "fig5_damage.png"), dpi=130)
     plt.close(fig)
@@ -265,7 +265,7 @@ def fig6(runs, out):
         ins.set_xlabel("$\\Delta$", fontsize=7)
         ins.tick_params(labelsize=6)
         ins.legend(fontsize=6)
-    fig.suptitle("Fig. 6: avalanche sizes before failure under stress control")
+    fig.suptitle("Fig. 6: avalanche sizes before failure under stress control", fontsize=10)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "fig6_avalanches.png"), dpi=130)
     plt.close(fig)
@@ -301,7 +301,7 @@ def fig_s1(runs, out):
         axes[1, col].set_xlabel("$\\sigma$")
         axes[1, col].set_ylabel("$d\\epsilon/d\\sigma$")
         axes[1, col].legend(fontsize=7)
-    fig.suptitle("Supplementary Fig. S1: stress-controlled ramp, strain and compliance")
+    fig.suptitle("Supplementary Fig. S1: stress-controlled ramp, strain and compliance", fontsize=10)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "figS1_stress_control.png"), dpi=130)
     plt.close(fig)
@@ -315,7 +315,11 @@ def normalised_mean(curves, grid):
         if eps[k] <= 0 or sig[k] <= 0:
             continue
         ys.append(np.interp(grid, eps / eps[k], sig / sig[k], right=np.nan))
-    return np.nanmean(ys, axis=0) if ys else None
+    if not ys:
+        return None
+    ys = np.array(ys)
+    # Only where every sample has data: a mean over a changing set of samples jumps.
+    return np.where(np.isfinite(ys).all(axis=0), ys.mean(axis=0), np.nan)
 
 
 def fig_s_load(runs, out):
@@ -345,7 +349,7 @@ def fig_s_load(runs, out):
         ax.set_xlabel("$\\bar\\epsilon=\\epsilon/\\epsilon_f$")
         ax.set_ylabel("$\\bar\\sigma=\\sigma/\\sigma_f$ (sample mean)")
         ax.legend(fontsize=7)
-    fig.suptitle("Supplementary: normalised load curves (stress discontinuity)")
+    fig.suptitle("Supplementary: normalised load curves (stress discontinuity)", fontsize=10)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "figS_load_normalised.png"), dpi=130)
     plt.close(fig)
@@ -370,6 +374,16 @@ def fig_s_mohr(runs, out):
             err = pk["theta_peak" + k + "_jackknife_err"]
             ax.errorbar(ph, pk["theta_peak" + k], yerr=err if np.isfinite(err) else None, fmt="ro",
                         capsize=3)
+    extra = runs.get("strain-mu0.4")
+    for pt in (extra.points if extra is not None else []):
+        if not pt.has("correlation") or not pt["correlation/peaks"].attrs["converged"]:
+            continue
+        pk = pt["correlation/peaks"].attrs
+        for k in ("1", "2"):
+            err = pk["theta_peak" + k + "_jackknife_err"]
+            ax.errorbar(np.degrees(np.arctan(pt.mu)) + 0.4, pk["theta_peak" + k],
+                        yerr=err if np.isfinite(err) else None, fmt="bs", capsize=3,
+                        label="second ensemble" if k == "1" else None)
     ax.set_xlabel("$\\phi=\\tan^{-1}\\mu$ (deg)")
     ax.set_ylabel("$\\theta_{peak}$ (deg)")
     ax.set_title("peaks of $C_\\epsilon(\\theta)$ (two-Gaussian fit; error bars: jackknife over "
@@ -387,7 +401,7 @@ def fig_s_mohr(runs, out):
                     fontsize=8)
         a.set_xticks([0, 45, 90, 135, 180])
         a.set_xlabel("$\\theta$")
-    fig.suptitle("Supplementary: Mohr-Coulomb test of the correlation peaks")
+    fig.suptitle("Supplementary: Mohr-Coulomb test of the correlation peaks", fontsize=10)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "figS_mohr_coulomb.png"), dpi=130)
     plt.close(fig)

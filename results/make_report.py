@@ -158,6 +158,27 @@ def correlation_claims(rep, runs):
                   f"60°: {near(pk4[0], pk4[1], 60, ANGLE_TOL)}; "
                   f"120°: {near(pk4[2], pk4[3], 120, ANGLE_TOL)}; "
                   f"MC {mc:.1f}°: {near(pk4[0], pk4[1], mc)}")
+    extra = runs.get("strain-mu0.4")
+    xp = extra.point(0.4) if extra is not None else None
+    if pk4 and xp is not None and xp.has("correlation") and peaks_of(xp):
+        pkx = peaks_of(xp)
+        rep.claim("4d,f", "μ = 0.4, second independent ensemble (other seed): θ ≈ 60°, 120°",
+                  f"θ_peak = {fmt(pkx[0], pkx[1], '.1f')}°, {fmt(pkx[2], pkx[3], '.1f')}°",
+                  ens(xp), f"60°: {near(pkx[0], pkx[1], 60, ANGLE_TOL)}; "
+                  f"120°: {near(pkx[2], pkx[3], 120, ANGLE_TOL)}")
+        comb = []
+        for i in (0, 2):
+            w = np.array([1 / pk4[i + 1] ** 2, 1 / pkx[i + 1] ** 2])
+            v = np.array([pk4[i], pkx[i]])
+            comb.append((float((w * v).sum() / w.sum()), float(1 / np.sqrt(w.sum()))))
+        mc = 45 + np.degrees(np.arctan(0.4)) / 2
+        rep.claim("4d,f", "μ = 0.4, both ensembles combined (inverse-variance weights): θ ≈ 60°, "
+                  f"120°; Mohr-Coulomb {mc:.1f}°, {180 - mc:.1f}°",
+                  f"θ_peak = {fmt(comb[0][0], comb[0][1], '.1f')}°, {fmt(comb[1][0], comb[1][1], '.1f')}°",
+                  f"{ens(p4)} + {ens(xp)}",
+                  f"60°: {near(comb[0][0], comb[0][1], 60, ANGLE_TOL)}; "
+                  f"120°: {near(comb[1][0], comb[1][1], 120, ANGLE_TOL)}; "
+                  f"MC: {near(comb[0][0], comb[0][1], mc)}, {near(comb[1][0], comb[1][1], 180 - mc)}")
     f = p0["correlation/fits"].attrs
     span = f["r_max"] / f["r_min"]
     short = span < 10

@@ -15,7 +15,7 @@ GRAINS=${GRAINS:-build/release/grains}
 RAW=${RAW:-build/paper-runs}
 PY=/usr/bin/python3
 # scene and samples per sweep point
-RUNS=("strain 4" "stress 4" "pressure 2")
+RUNS=("strain 4" "strain-mu0.4 8" "stress 4" "pressure 2")
 
 if [[ "${1:-}" == "--run" ]]; then
     mkdir -p "$RAW" results/runs
@@ -31,7 +31,7 @@ if [[ "${1:-}" == "--run" ]]; then
 fi
 
 shopt -s nullglob
-raw=("$RAW"/strain.h5 "$RAW"/stress.h5 "$RAW"/pressure.h5)
+raw=("$RAW"/strain.h5 "$RAW"/strain-mu0.4.h5 "$RAW"/stress.h5 "$RAW"/pressure.h5)
 present=()
 for f in "${raw[@]}"; do [[ -f "$f" ]] && present+=("$f"); done
 if ((${#present[@]})); then

@@ -192,16 +192,24 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
         const Batch fy = xsimd::select(touch, fn * eny + fty, zero);
         simd::storePairs(out.fx, k, valid, fx);
         simd::storePairs(out.fy, k, valid, fy);
-        // Only valid lanes enter the sums: the tail repeats its last pair.
-        alignas(64) double laneValid[W];
-        for (std::size_t l = 0; l < W; ++l) laneValid[l] = l < valid ? 1.0 : 0.0;
-        const Batch vmask = Batch::load_aligned(laneValid);
-        sWxx = sWxx + vmask * (dx * fx);
-        sWyy = sWyy + vmask * (dy * fy);
-        sWxy = sWxy + vmask * (dx * fy);
-        sOverlap = sOverlap + vmask * xsimd::select(touch, delta, zero);
-        sContacts = sContacts + vmask * xsimd::select(touch, one, zero);
-        sSliding = sSliding + vmask * xsimd::select(slides, one, zero);
+        if (valid == W) {
+            sWxx = sWxx + dx * fx;
+            sWyy = sWyy + dy * fy;
+            sWxy = sWxy + dx * fy;
+            sOverlap = sOverlap + xsimd::select(touch, delta, zero);
+            sContacts = sContacts + xsimd::select(touch, one, zero);
+            sSliding = sSliding + xsimd::select(slides, one, zero);
+        } else {  // the tail repeats its last pair: only valid lanes enter the sums
+            alignas(64) double laneValid[W];
+            for (std::size_t l = 0; l < W; ++l) laneValid[l] = l < valid ? 1.0 : 0.0;
+            const Batch vmask = Batch::load_aligned(laneValid);
+            sWxx = sWxx + vmask * (dx * fx);
+            sWyy = sWyy + vmask * (dy * fy);
+            sWxy = sWxy + vmask * (dx * fy);
+            sOverlap = sOverlap + vmask * xsimd::select(touch, delta, zero);
+            sContacts = sContacts + vmask * xsimd::select(touch, one, zero);
+            sSliding = sSliding + vmask * xsimd::select(slides, one, zero);
+        }
     }
     sums.wxx += xsimd::hadd(sWxx);
     sums.wyy += xsimd::hadd(sWyy);

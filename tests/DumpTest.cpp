@@ -130,7 +130,8 @@ class Dump : public ::testing::Test {
     static std::string file() { return (gDir / "run.h5").string(); }
 };
 
-TEST_F(Dump, FramesAreTheDropEndsThenTheFinalState) {
+// One run of the scene per test process (ctest runs each test alone): few, broad tests.
+TEST_F(Dump, FramesAreTheDropEndsThenTheFinalStateWithTheEnginesContactCounts) {
     const auto frames = listFrames(file(), -1, 0);
     const Hdf5File f(file(), Hdf5File::Mode::ReadOnly);
     const auto drops = f.children("/samples/0/drops");
@@ -146,12 +147,9 @@ TEST_F(Dump, FramesAreTheDropEndsThenTheFinalState) {
     EXPECT_EQ(frames.back().step, f.readInt64Attribute("/samples/0", "steps"));
     EXPECT_TRUE(frames.back().hasVelocities);
     ASSERT_EQ(grains("dump run.h5 --list"), 0) << log();
-}
 
-TEST_F(Dump, ContactCountsAgreeWithTheRecordedSeries) {
     // The final state is the last recorded row: the engine counted the same contacts.
     const ParticleFrame fr = readFrame(file(), -1, 0, -1);
-    const Hdf5File f(file(), Hdf5File::Mode::ReadOnly);
     const double recorded = f.readDoubleArray("/samples/0/series/contacts").back();
     long long sum = 0;
     for (int c : fr.contacts) sum += c;
@@ -177,7 +175,7 @@ TEST(DumpContacts, MatchAllPairsAcrossThePeriodicBoundary) {
     }
 }
 
-TEST_F(Dump, LammpsDumpOfTheFinalStateParsesBackExactly) {
+TEST_F(Dump, LammpsDumpsParseBackExactly) {
     ASSERT_EQ(grains("dump run.h5 --sample 0 --format lammps --out final.dump"), 0) << log();
     const ParsedDump d = parseDump(gDir / "final.dump");
     const Hdf5File f(file(), Hdf5File::Mode::ReadOnly);
@@ -209,23 +207,22 @@ TEST_F(Dump, LammpsDumpOfTheFinalStateParsesBackExactly) {
         EXPECT_EQ(v[6], 0.0);
         EXPECT_EQ(v[7], omega[k]);
     }
-}
 
-TEST_F(Dump, LammpsDumpOfADropFrameHoldsItsPositions) {
+    // A drop frame: positions only, as stored.
     ASSERT_EQ(grains("dump run.h5 --frame 1 --out drop.dump"), 0) << log();
-    const ParsedDump d = parseDump(gDir / "drop.dump");
-    const Hdf5File f(file(), Hdf5File::Mode::ReadOnly);
+    const ParsedDump dd = parseDump(gDir / "drop.dump");
     const std::string dg = "/samples/0/drops/0";  // frame 1: the end of drop 0
-    const auto x = f.readDoubleArray(dg + "/x_end"), y = f.readDoubleArray(dg + "/y_end");
-    const double lx = f.readDoubleAttribute(dg, "lx_end"), ly = f.readDoubleAttribute(dg, "ly_end");
-    EXPECT_EQ(d.step, f.readInt64Attribute(dg, "step_end"));
-    EXPECT_EQ(d.columns, "id type radius x y z");  // drops store no velocities
-    EXPECT_EQ(d.bounds[1], lx);
-    ASSERT_EQ(d.atoms, x.size());
-    for (std::size_t k = 0; k < x.size(); ++k) {
-        const auto& v = d.byId.at(static_cast<long long>(k) + 1).values;
-        EXPECT_EQ(v[1], wrapped(x[k], lx));
-        EXPECT_EQ(v[2], wrapped(y[k], ly));
+    const auto xd = f.readDoubleArray(dg + "/x_end"), yd = f.readDoubleArray(dg + "/y_end");
+    const double lxd = f.readDoubleAttribute(dg, "lx_end"),
+                 lyd = f.readDoubleAttribute(dg, "ly_end");
+    EXPECT_EQ(dd.step, f.readInt64Attribute(dg, "step_end"));
+    EXPECT_EQ(dd.columns, "id type radius x y z");  // drops store no velocities
+    EXPECT_EQ(dd.bounds[1], lxd);
+    ASSERT_EQ(dd.atoms, xd.size());
+    for (std::size_t k = 0; k < xd.size(); ++k) {
+        const auto& v = dd.byId.at(static_cast<long long>(k) + 1).values;
+        EXPECT_EQ(v[1], wrapped(xd[k], lxd));
+        EXPECT_EQ(v[2], wrapped(yd[k], lyd));
     }
 }
 

@@ -32,7 +32,7 @@ Engine::Engine(ParticleStore particles, Box box, const EngineSettings& settings)
                          " is smaller than twice the list range " + std::to_string(listRange) +
                          " (2 R_max + skin): a disk would meet its own periodic image");
     settings_.threads = std::max(1, settings_.threads);
-    kernels_ = kernelsFor(settings_.effects, settings_.simd);
+    kernels_ = kernelsFor(settings_.effects, settings_.simd, settings_.precision);
     list_.setHistoryComponents(historyComponentsFor(settings_.effects));
     rebuildList();
     refreshForces();
@@ -41,7 +41,7 @@ Engine::Engine(ParticleStore particles, Box box, const EngineSettings& settings)
 void Engine::setEffects(EffectSet effects) {
     const int before = list_.historyComponents(), after = historyComponentsFor(effects);
     settings_.effects = effects;
-    kernels_ = kernelsFor(effects, settings_.simd);
+    kernels_ = kernelsFor(effects, settings_.simd, settings_.precision);
     if (before != after) list_.setHistoryComponents(after);
     refreshForces();
 }

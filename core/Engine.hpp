@@ -24,7 +24,8 @@ struct EngineSettings {
     double skin = 0.3;
     std::int64_t sortEvery = 1000;  // steps between re-sorts along cells (0: never)
     int threads = 1;
-    bool simd = true;  // false: the scalar reference kernel
+    bool simd = true;                                     // false: the scalar reference kernel
+    KernelPrecision precision = KernelPrecision::Double;  // of the SIMD contact law
     bool kineticInBarostat = false;
     EffectSet effects;
 };

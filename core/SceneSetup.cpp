@@ -77,6 +77,7 @@ EngineSettings engineSettingsFor(const SceneConfig& scene) {
     s.sortEvery = scene.run.sortEvery;
     s.threads = static_cast<int>(scene.run.threads > 0 ? scene.run.threads : 1);
     s.simd = scene.run.kernel != "scalar";
+    s.precision = scene.run.precision == "float" ? KernelPrecision::Float : KernelPrecision::Double;
     s.kineticInBarostat = scene.barostat.kinetic;
     s.effects = selectEffects(scene.contact, scene.drag, scene.effects);
     return s;

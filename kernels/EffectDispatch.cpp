@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "kernels/PairForceSimd.hpp"
+#include "kernels/PairForceSimdFloat.hpp"
 
 namespace grains {
 
@@ -30,13 +31,30 @@ PairKernelFn simdPairKernel(std::uint32_t bits) {
     }
 }
 
+PairKernelFn simdFloatPairKernel(std::uint32_t bits) {
+    switch (bits) {
+#define GRAINS_CASE(b) \
+    case b:            \
+        return &pairForcesSimdFloat<b>;
+        GRAINS_EFFECT_SETS_SEED(GRAINS_CASE)
+#undef GRAINS_CASE
+        default:
+            throw std::invalid_argument("no float kernel for effect set " +
+                                        describe(EffectSet{bits}) +
+                                        " (float covers the seed conventions only)");
+    }
+}
+
 }  // namespace
 
-KernelSet kernelsFor(EffectSet e, bool simd) {
+KernelSet kernelsFor(EffectSet e, bool simd, KernelPrecision precision) {
     if (!isCanonical(e.bits))
         throw std::invalid_argument("non-canonical effect set " + describe(e));
+    const bool single = precision == KernelPrecision::Float;
+    if (single && !simd)
+        throw std::invalid_argument("float precision needs the SIMD kernel, not the reference");
     KernelSet k{};
-    k.pairForces = simd ? simdPairKernel(e.bits) : nullptr;
+    k.pairForces = !simd ? nullptr : single ? simdFloatPairKernel(e.bits) : simdPairKernel(e.bits);
     const bool rot = e.has(kRotation), drag = e.has(kGlobalDrag);
     k.kickDrift = rot ? &kickDrift<true> : &kickDrift<false>;
     k.sumForcesAndKick =

@@ -17,7 +17,13 @@ struct KernelSet {
     ForceSumFn sumForcesAndKick;
 };
 
-// Throws std::invalid_argument for a non-canonical set.
-KernelSet kernelsFor(EffectSet effects, bool simd);
+// Precision of the SIMD contact law: double, or float with double accumulation
+// (PairForceSimdFloat.hpp; seed conventions only). The scalar reference is always double.
+enum class KernelPrecision { Double, Float };
+
+// Throws std::invalid_argument for a non-canonical set, and for float precision with the
+// scalar reference or with a set the float kernel does not cover.
+KernelSet kernelsFor(EffectSet effects, bool simd,
+                     KernelPrecision precision = KernelPrecision::Double);
 
 }  // namespace grains

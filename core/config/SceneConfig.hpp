@@ -61,6 +61,7 @@ struct RunConfig {
         1000;                     // re-sort particles along cells every this many steps (0: never)
     std::int64_t threads = 0;     // threads inside one sample (0: decided by the ensemble runner)
     std::string kernel = "simd";  // "simd" or "scalar" (the reference)
+    std::string precision = "double";  // of the SIMD contact law: "double" or "float"
     std::int64_t checkpointEvery =
         0;  // steps between checkpoints inside a sample (0: protocol boundaries only)
     bool operator==(const RunConfig&) const = default;

@@ -140,6 +140,10 @@ const std::vector<SceneKey>& sceneKeys() {
                "Threads inside one sample (0: decided by the ensemble runner)."),
         enumKey("run", "kernel", {"simd", "scalar"}, "\"simd\"",
                 "Force kernel: the vectorised one or the scalar reference."),
+        enumKey("run", "precision", {"double", "float"}, "\"double\"",
+                "Precision of the SIMD contact law: double, or float with double "
+                "accumulation of histories and sums (seed conventions only; "
+                "results/accuracy/REPORT.md gives its cost and error)."),
         intKey("run", "checkpoint_every", "steps", "0", atLeast(0),
                "Steps between checkpoints inside a sample (0: at protocol boundaries only)."),
         // [effects]

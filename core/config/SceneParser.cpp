@@ -308,6 +308,7 @@ const std::vector<Binding>& bindings() {
             field("run", "sort_every", &C::run, &RunConfig::sortEvery),
             field("run", "threads", &C::run, &RunConfig::threads),
             field("run", "kernel", &C::run, &RunConfig::kernel),
+            field("run", "precision", &C::run, &RunConfig::precision),
             field("run", "checkpoint_every", &C::run, &RunConfig::checkpointEvery),
             field("effects", "friction", &C::effects, &EffectsConfig::friction),
             field("effects", "rotation", &C::effects, &EffectsConfig::rotation),
@@ -509,6 +510,16 @@ std::vector<ProtocolConfig> readProtocols(const toml::table& doc, const std::str
 
 // Checks that involve more than one key.
 void checkConsistency(const SceneConfig& c, const std::string& source) {
+    if (c.run.precision == "float") {
+        if (c.run.kernel == "scalar")
+            fail(source,
+                 "[run] precision = \"float\" with kernel = \"scalar\": the scalar "
+                 "reference is double only; use kernel = \"simd\"");
+        if (c.contact.coulomb != CoulombBasis::Elastic || c.contact.history != HistoryKind::Scalar)
+            fail(source,
+                 "[run] precision = \"float\" covers the seed contact conventions "
+                 "only ([contact] coulomb = \"seed\", history = \"scalar\")");
+    }
     if (c.effects.friction.value_or(false)) {
         const bool swept = !c.sweep.mu.empty();
         const auto& mus = swept ? c.sweep.mu : std::vector<double>{c.contact.mu};

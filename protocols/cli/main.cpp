@@ -14,6 +14,7 @@
 #include "protocols/ResultFile.hpp"
 #include "protocols/analysis/AnalyzeCommand.hpp"
 #include "protocols/cli/DumpCommand.hpp"
+#include "protocols/cli/Explain.hpp"
 #include "protocols/cli/SeriesPrinter.hpp"
 #ifdef GRAINS_HAVE_MPI
 #include "protocols/mpi/MpiWorkerGroup.hpp"
@@ -32,6 +33,14 @@ std::string joinArgs(int argc, char** argv) {
     std::string s;
     for (int i = 0; i < argc; ++i) s += (i ? " " : "") + std::string(argv[i]);
     return s;
+}
+
+int explainCommand(const std::string& scenePath) {
+    const grains::SceneConfig scene =
+        scenePath.empty() ? grains::defaultScene() : grains::parseSceneFile(scenePath);
+    grains::explainScene(scene, scenePath.empty() ? "(built-in default)" : scenePath,
+                         grains::accuracyTableCandidates(""), std::cout);
+    return 0;
 }
 
 int runCommand(const std::string& scenePath, grains::RunOptions options) {
@@ -98,6 +107,10 @@ int main(int argc, char** argv) {
     run->add_option("--shard", shard,
                     "Run only shard i of K (i/K, i from 0); join the shards with grains merge");
     run->add_flag("!--no-progress", options.progress, "No progress bar");
+    bool explain = false;
+    run->add_flag("--explain", explain,
+                  "Run nothing: print what the scene's settings cost and what accuracy the "
+                  "accuracy study found for them (results/accuracy/REPORT.md)");
     run->footer("\n" + grains::sceneHelpText());
 
     std::string seriesFile;
@@ -197,6 +210,7 @@ int main(int argc, char** argv) {
                     throw grains::InputError("--shard " + shard + ": expected i/K, e.g. 0/4");
                 options.shardIndex = i, options.shardCount = k;
             }
+            if (explain) return explainCommand(scenePath);
             return runCommand(scenePath, options);
         }
         if (series->parsed()) {

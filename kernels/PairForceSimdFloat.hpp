@@ -1,0 +1,29 @@
+#pragma once
+// The SIMD contact kernel in single precision with double accumulation: positions and
+// velocities are read in double and the minimum-image separation and relative velocity
+// are formed in double (absolute coordinates would lose the overlap in float); the contact
+// law (distance, normal, overlap, drag, tangential spring, Coulomb cap) runs in float; the
+// tangential history, the stored pair forces and every block sum stay in double, so that
+// round-off does not accumulate over the life of a contact or over the pairs.
+//
+// Instantiated for the seed-convention sets (GRAINS_EFFECT_SETS_SEED) only: the LAMMPS
+// conventions (total-force cap, projected history) exist for cross-validation, where
+// single precision has no place.
+#include <cstdint>
+
+#include "kernels/EffectSet.hpp"
+#include "kernels/PairKernelTypes.hpp"
+
+namespace grains {
+
+template <std::uint32_t Bits>
+void pairForcesSimdFloat(const ContactParams& cp, const PairInputs& in, const PairOutputs& out,
+                         std::size_t begin, std::size_t end, bool updateHistory,
+                         PairBlockSums& sums);
+
+// True when the float kernel exists for this effect set.
+constexpr bool hasFloatKernel(std::uint32_t bits) {
+    return isCanonical(bits) && (bits & (kTotalCoulomb | kProjectedHistory)) == 0;
+}
+
+}  // namespace grains

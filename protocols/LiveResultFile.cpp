@@ -3,9 +3,11 @@
 #include <hdf5.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <sstream>
 #include <tuple>
@@ -48,6 +50,20 @@ void refreshLiveFile(const std::string& partsDir) {
     // One writer at a time in this process: the temporary's name is per process.
     static std::mutex writerMutex;
     std::lock_guard writer(writerMutex);
+    // A refresh costs about 0.07 s with 1000 finished samples and 0.5 s with 10000 (it
+    // relinks them all): skip one that would follow the last sooner than ten times its
+    // cost, so that refreshes take at most a tenth of a worker's time. The live file then
+    // lags by the samples finished since; the result file has them all.
+    using Clock = std::chrono::steady_clock;
+    struct LastRefresh {
+        Clock::time_point end;
+        Clock::duration cost{};
+    };
+    static std::map<std::string, LastRefresh> last;
+    const auto start = Clock::now();
+    if (const auto it = last.find(dir.string());
+        it != last.end() && start - it->second.end < 10 * it->second.cost)
+        return;
     std::vector<std::tuple<long long, long long, std::string>> parts;  // point, index, name
     for (const auto& entry : fs::directory_iterator(dir)) {
         const std::string name = entry.path().filename().string();
@@ -106,6 +122,8 @@ void refreshLiveFile(const std::string& partsDir) {
                 throw RunError(tmp + ": cannot write the live file's links");
         }
         commitTemporary(tmp, live);
+        const auto end = Clock::now();
+        last[dir.string()] = {end, end - start};
     } catch (...) {
         discardTemporary(tmp);
         throw;

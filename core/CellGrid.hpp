@@ -22,6 +22,13 @@ class CellGrid {
     std::int32_t start(int c) const { return cellStart_[static_cast<std::size_t>(c)]; }
     const std::vector<std::int32_t>& members() const { return members_; }
 
+    // Frees the binning (8 bytes per particle) between uses; bin() allocates it again.
+    void release() {
+        std::vector<std::int32_t>().swap(cellOfParticle_);
+        std::vector<std::int32_t>().swap(cellStart_);
+        std::vector<std::int32_t>().swap(members_);
+    }
+
   private:
     int nx_ = 0, ny_ = 0;
     std::vector<std::int32_t> cellOfParticle_, cellStart_, members_;

@@ -86,7 +86,12 @@ void Engine::rebuildList() {
         p_.permute(order);
         list_.relabel(order);
         lastSortStep_ = step_;
+        sortGrid_.release();
     }
+    // The pair forces are recomputed right after the build: free them for its peak.
+    AlignedVector<double>().swap(pairFx_);
+    AlignedVector<double>().swap(pairFy_);
+    AlignedVector<double>().swap(pairTq_);
     list_.build(p_, box_, settings_.skin, settings_.threads);
     p_.xBuild.assign(p_.x.begin(), p_.x.end());
     p_.yBuild.assign(p_.y.begin(), p_.y.end());

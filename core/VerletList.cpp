@@ -42,6 +42,10 @@ void VerletList::setHistoryComponents(int components) {
 
 void VerletList::build(const ParticleStore& p, const Box& box, double skin, int threads) {
     const std::size_t n = p.size();
+    // The transpose is rebuilt below: free it first, so that the peak of a build (old and
+    // new pairs with their history alive together) does not also hold it.
+    AlignedVector<std::int32_t>().swap(colPair);
+    AlignedVector<std::int32_t>().swap(colStart);
     double rmax = 0.0;
     for (std::size_t i = 0; i < n; ++i) rmax = std::max(rmax, p.radius[i]);
     usedCells_ = grid_.bin(p.x.data(), p.y.data(), n, box, 2.0 * rmax + skin);
@@ -69,15 +73,14 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
 
     // Count, prefix-sum, fill: each row is written by one thread, so the list is the same
     // for any thread count.
-    std::vector<std::int32_t> counts(n + 1, 0);
+    AlignedVector<std::int32_t> newRowStart(n + 1, 0);  // counts, then their prefix sum
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (std::size_t i = 0; i < n; ++i) {
         std::int32_t c = 0;
         forEachPartner(i, [&](std::int32_t) { ++c; });
-        counts[i + 1] = c;
+        newRowStart[i + 1] = c;
     }
-    AlignedVector<std::int32_t> newRowStart(n + 1, 0);
-    for (std::size_t i = 0; i < n; ++i) newRowStart[i + 1] = newRowStart[i] + counts[i + 1];
+    for (std::size_t i = 0; i < n; ++i) newRowStart[i + 1] += newRowStart[i];
     const std::size_t pairs = static_cast<std::size_t>(newRowStart[n]);
     AlignedVector<std::int32_t> newI(pairs), newJ(pairs);
 #pragma omp parallel for schedule(static) num_threads(threads)
@@ -91,16 +94,19 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
         std::sort(newJ.begin() + begin, newJ.begin() + k);
     }
 
-    AlignedVector<std::int32_t> oldI, oldJ;
-    AlignedVector<double> oldH0, oldH1;
-    oldI.swap(pairI);
-    oldJ.swap(pairJ);
-    oldH0.swap(history0);
-    oldH1.swap(history1);
-    rowStart.swap(newRowStart);
-    pairI.swap(newI);
-    pairJ.swap(newJ);
-    mergeHistory(oldI, oldJ, oldH0, oldH1);
+    grid_.release();
+    {  // the old list lives only for the merge
+        AlignedVector<std::int32_t> oldI, oldJ;
+        AlignedVector<double> oldH0, oldH1;
+        oldI.swap(pairI);
+        oldJ.swap(pairJ);
+        oldH0.swap(history0);
+        oldH1.swap(history1);
+        rowStart.swap(newRowStart);
+        pairI.swap(newI);
+        pairJ.swap(newJ);
+        mergeHistory(oldI, oldJ, oldH0, oldH1);
+    }
     buildTranspose(n);
     ++builds_;
 }

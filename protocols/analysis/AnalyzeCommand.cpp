@@ -1238,11 +1238,11 @@ void printSummary(std::ostream& out, const std::string& file,
             out << fmt("  avalanches: %zu in %zu stress-controlled series", a.list.size(),
                        a.seriesSample.size());
             if (a.expOk)
-                out << fmt("; S_max ~ exp(-Delta/%.3g) R2 %.3f", a.expFit.deltaStar,
-                           a.expFit.rSquaredLog);
+                out << fmt("; S_max ~ exp(-Delta/Delta*), Delta* = %.3g, R2 %.3f",
+                           a.expFit.deltaStar, a.expFit.rSquaredLog);
             if (a.powOk)
-                out << fmt("; S_max ~ Delta^-%.2f +- %.2f R2 %.3f", a.powFit.exponent,
-                           a.powFit.exponentStdErr, a.powFit.rSquaredLog);
+                out << fmt("; S_max ~ Delta^-alpha, alpha = %.2f +- %.2f, R2 %.3f",
+                           a.powFit.exponent, a.powFit.exponentStdErr, a.powFit.rSquaredLog);
             out << '\n';
         }
         if (kinds.count("damage") && r.damage.present) {

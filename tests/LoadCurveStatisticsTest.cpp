@@ -68,8 +68,16 @@ TEST(LoadCurveStatistics, EnsembleMeansAndStandardErrors) {
 }
 
 TEST(LoadCurveStatistics, RejectsBadInput) {
+    // eps may dip (a real run's start transient) but must advance overall.
     const std::vector<double> eps{0.0, 0.1, 0.05, 0.2}, sigma{0.0, 1.0, 2.0, 1.0};
-    EXPECT_THROW(LoadCurveStatistics::analyse(eps, sigma, {}, {}), InputError);  // eps decreases
+    EXPECT_NO_THROW(LoadCurveStatistics::analyse(eps, sigma, {},
+                                                 {.smoothingWindow = 1, .steadyFraction = 0.2}));
+    EXPECT_EQ(
+        LoadCurveStatistics::analyse(eps, sigma, {}, {.smoothingWindow = 1, .steadyFraction = 0.2})
+            .peakIndex,
+        2u);
+    const std::vector<double> back{0.0, 0.1, 0.05, 0.0};
+    EXPECT_THROW(LoadCurveStatistics::analyse(back, sigma, {}, {}), InputError);
     EXPECT_THROW(LoadCurveStatistics().addSeries(std::vector<double>{0.0, 0.1, 0.2},
                                                  std::vector<double>{1.0, 2.0}),
                  InputError);

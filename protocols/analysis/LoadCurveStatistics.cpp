@@ -50,8 +50,6 @@ LoadCurvePeak LoadCurveStatistics::analyse(std::span<const double> eps,
         if (!std::isfinite(eps[k]) || !std::isfinite(sigma[k]) ||
             (!epsV.empty() && !std::isfinite(epsV[k])))
             throw InputError("LoadCurveStatistics: non-finite sample " + std::to_string(k));
-        if (k > 0 && eps[k] < eps[k - 1])
-            throw InputError("LoadCurveStatistics: eps decreases at sample " + std::to_string(k));
     }
     if (!(eps.back() > eps.front())) throw InputError("LoadCurveStatistics: eps does not advance");
 

@@ -46,8 +46,9 @@ class LoadCurveStatistics {
   public:
     explicit LoadCurveStatistics(LoadCurveOptions options = {});
 
-    // eps non-decreasing with eps.back() > eps.front(); epsVolumetric empty or of the same
-    // length. Throws InputError on bad input.
+    // eps with eps.back() > eps.front(), not necessarily monotonic (the lateral barostat's
+    // start transient makes eps dip at the first records of a real run); epsVolumetric empty or of
+    // the same length. Throws InputError on bad input.
     LoadCurvePeak addSeries(std::span<const double> eps, std::span<const double> sigma,
                             std::span<const double> epsVolumetric = {});
     static LoadCurvePeak analyse(std::span<const double> eps, std::span<const double> sigma,

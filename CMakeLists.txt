@@ -104,6 +104,9 @@ endif()
 include(CMakePackageConfigHelpers)
 set(GRAINS_PACKAGE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/grains)
 install(TARGETS grains RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The accuracy study's table, which `grains run --explain` looks for beside an installed binary.
+install(FILES results/accuracy/study.toml DESTINATION ${CMAKE_INSTALL_DATADIR}/grains/accuracy
+        OPTIONAL)
 install(TARGETS grains_engine grains_flags EXPORT grainsTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY core kernels protocols DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/grains

@@ -115,6 +115,7 @@ const bool registered = [] {
         Variant without = on;
         without.forcedBits = kGlobalDrag;
         Variant idle = sel;
+        idle.expectBits = ~0u;  // forced, not selected
         idle.forcedBits = base;
         add("friction/on", on);
         add("friction/selected", sel);
@@ -142,6 +143,7 @@ const bool registered = [] {
         Variant without = on;
         without.forcedBits = kFriction | kRotation;
         Variant idle = sel;
+        idle.expectBits = ~0u;  // forced, not selected
         idle.forcedBits = base;
         add("global_drag/on", on);
         add("global_drag/selected", sel);
@@ -159,6 +161,7 @@ const bool registered = [] {
         without.forcedBits = base;
         without.contact.gammaN = 0.0;
         Variant idle = sel;
+        idle.expectBits = ~0u;  // forced, not selected
         idle.forcedBits = base | kNormalDrag;
         add("normal_drag/on", on);
         add("normal_drag/selected", sel);
@@ -176,6 +179,7 @@ const bool registered = [] {
         without.forcedBits = base;
         without.contact.gammaT = 0.0;
         Variant idle = sel;
+        idle.expectBits = ~0u;  // forced, not selected
         idle.forcedBits = base | kTangentialDrag;
         add("tangential_drag/on", on);
         add("tangential_drag/selected", sel);

@@ -54,6 +54,13 @@ class Report:
         self.rows.append((figure, paper, measured, ensemble, verdict))
 
 
+def strain_window(pt):
+    """Mean over samples of the last strain of the load curve, in units of the sample's eps_f."""
+    ends = [eps[-1] for eps, _, _ in pt.load_curves()]
+    ef = pt["load"].attrs["eps_f"]
+    return (float(np.mean(ends)), float(np.mean(ends)) / ef) if ends and ef > 0 else (np.nan, np.nan)
+
+
 def load_claims(rep, runs):
     strain, pressure = runs.get("strain"), runs.get("pressure")
     if strain is None:
@@ -69,15 +76,22 @@ def load_claims(rep, runs):
     v4, e4 = l4["steady_eps_v"], l4["steady_eps_v_err"]
     ok = (v4 - v0 > 2 * np.hypot(e0, e4)) and abs(v0) < 0.25 * abs(v4)
     rep.claim("3a,b", "substantial dilatancy at μ = 0.4; almost no net volume change at μ = 0 "
-              "(steady flow)", f"steady ε_v: μ=0 {fmt(v0, e0)}; μ=0.4 {fmt(v4, e4)}", ens,
+              "(steady flow; the paper's ε_v axes differ tenfold. Rule: μ = 0.4 above μ = 0 by "
+              "2 s.e., μ = 0 below a quarter of it)", f"steady ε_v: μ=0 {fmt(v0, e0)}; μ=0.4 {fmt(v4, e4)}", ens,
               AGREE if ok else DISAGREE)
     # Softening: the post-peak drop relative to the peak.
     d0, d4 = l0["drop"] / l0["sigma_f"], l4["drop"] / l4["sigma_f"]
     de0, de4 = l0["drop_err"] / l0["sigma_f"], l4["drop_err"] / l4["sigma_f"]
     ok = d4 - d0 > 2 * np.hypot(de0, de4)
+    end, ratio = strain_window(p4)
+    window = f"; the test stops at ε = {end:.3g} = {ratio:.2g} ε_f (μ = 0.4)"
+    short = not (ratio >= 2.0)
+    verdict = AGREE if ok else DISAGREE
+    if short and not ok:
+        verdict = CANNOT + " (the strain window ends before 2 ε_f: the softening is cut short)"
     rep.claim("3a,b", "softening after the peak at μ = 0.4, absent at μ = 0",
-              f"(σ_f − σ_steady)/σ_f: μ=0 {fmt(d0, de0)}; μ=0.4 {fmt(d4, de4)}", ens,
-              AGREE if ok else DISAGREE)
+              f"(σ_f − σ_steady)/σ_f: μ=0 {fmt(d0, de0)}; μ=0.4 {fmt(d4, de4)}{window}", ens,
+              verdict)
     drops = [(pt.mu, pt["load"].attrs["drop"] / pt["load"].attrs["sigma_f"],
               pt["load"].attrs["drop_err"] / pt["load"].attrs["sigma_f"])
              for pt in strain.points if pt.has("load")]
@@ -85,7 +99,8 @@ def load_claims(rep, runs):
     rep.claim("S (stress discontinuity)", "the overshoot grows with friction",
               "; ".join(f"μ={m:g}: {fmt(d, e, '.2f')}" for m, d, e in drops),
               f"N={p0.particles}, {p0.samples} samples per μ",
-              AGREE if mono and drops[-1][1] > drops[0][1] else DISAGREE)
+              AGREE if mono and drops[-1][1] > drops[0][1] else
+              (CANNOT + " (the strain window ends before 2 ε_f)" if short else DISAGREE))
     if pressure is not None:
         q4 = pressure.point(0.4)
         if q4 is not None and q4.has("load"):
@@ -298,11 +313,15 @@ def damage_claims(rep, runs):
     rep.claim("5a", "μ = 0: G stays on a plateau (D ≈ 0, healing)",
               f"G_0 = {fmt(g00, g0e0, '.4f')}; D: {table0}", f"N={q0.particles}, {n0} samples",
               near(D0[-1], De0[-1], 0.0) + " (rule: D at the highest level within 2 s.e. of 0)")
-    grows = D4[-1] > 2 * De4[-1] and D4[-1] - D0[-1] > 2 * np.hypot(De4[-1], De0[-1])
+    # Levels are stored in increasing stress, so Delta decreases along the arrays.
+    steps = np.diff(D4)
+    step_err = np.hypot(De4[1:], De4[:-1])
+    grows = D4[-1] > 2 * De4[-1] and bool(np.all(steps > -2 * step_err)) and D4[-1] > D4[0]
     rep.claim("5b", "μ = 0.4: D grows towards failure (progressive damage)",
               f"G_0 = {fmt(g04, g0e4, '.4f')}; D: {table4}", f"N={q4.particles}, {n4} samples",
               (AGREE if grows else DISAGREE) +
-              " (rule: D at the highest level > 2 s.e. and above μ = 0's by 2 s.e.)")
+              " (rule: D at the highest level > 2 s.e., and no level below the previous by "
+              "more than 2 s.e.)")
 
 
 def observations(runs):

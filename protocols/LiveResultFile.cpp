@@ -50,10 +50,10 @@ void refreshLiveFile(const std::string& partsDir) {
     // One writer at a time in this process: the temporary's name is per process.
     static std::mutex writerMutex;
     std::lock_guard writer(writerMutex);
-    // A refresh costs about 0.07 s with 1000 finished samples and 0.5 s with 10000 (it
-    // relinks them all): skip one that would follow the last sooner than ten times its
-    // cost, so that refreshes take at most a tenth of a worker's time. The live file then
-    // lags by the samples finished since; the result file has them all.
+    // A refresh relinks every finished sample: about 0.07 s for 1000, 0.3 to 0.5 s for
+    // 10000 on a loaded 2-core machine (scripts/live-file-cost.sh). Skip one that would
+    // follow the last sooner than ten times its cost, so that refreshes take at most a
+    // tenth of a worker's time. The live file then lags by the samples finished since.
     using Clock = std::chrono::steady_clock;
     struct LastRefresh {
         Clock::time_point end;

@@ -337,6 +337,21 @@ def observations(runs):
             out.append(f"- μ = {pt.mu:g}: {a['drops_recorded']} stress drops above the snapshot "
                        f"threshold in {pt.samples} samples ({a['drops_recorded'] / pt.samples:.1f} "
                        f"per sample), {a['drops_used']} used for the correlations.")
+    if stress is not None:
+        for pt in stress.points:
+            if not pt.has("avalanches"):
+                continue
+            a = pt["avalanches"]
+            d = a["list/delta"][:]
+            first = a["list/sigma_onset"][:] <= 1.5 * np.nanmax(a["series_info/stress_step"][:])
+            late = d < 0.1
+            out.append(f"- μ = {pt.mu:g}, stress control: {d.size} avalanches in "
+                       f"{a.attrs['series']} ramps; {int(first.sum())} start on the first ramp "
+                       f"interval (the barostat's start transient) and {int(late.sum())} within "
+                       "Δ < 0.1 (the run-up to failure)." +
+                       (" Most of them are therefore not isolated bursts over the noise floor "
+                        "(see Fig. S1), and S_max(Δ) is not the paper's statistic of avalanches."
+                        if (first | late).sum() > 0.5 * d.size else ""))
     if strain is not None and stress is not None:
         for mu in (0.0, 0.4):
             a, b = strain.point(mu), stress.point(mu)

@@ -318,11 +318,14 @@ TEST_F(Hdf5Layout, LiveFileShowsFinishedSamplesWhileTheRunGoesOn) {
     });
     std::int64_t finished = 0;
     std::map<std::string, std::vector<double>> seen;  // sample -> sigma series
+    std::string liveScene, liveCreated;
     {
         const Hdf5File f(live.string(), Hdf5File::Mode::ReadOnly);
         EXPECT_EQ(f.readStringAttribute("/", "layout"), "grains-run-1 live (docs/hdf5-layout.md)");
         EXPECT_EQ(f.readInt64Attribute("/", "samples"), 4);
         finished = f.readInt64Attribute("/", "samples_finished");
+        liveScene = f.readStringAttribute("/", "scene");
+        liveCreated = f.readStringAttribute("/", "created");
         const auto names = f.children("/samples");
         EXPECT_EQ(static_cast<std::int64_t>(names.size()), finished);
         for (const auto& k : names) seen[k] = f.readDoubleArray("/samples/" + k + "/series/sigma");
@@ -354,6 +357,8 @@ TEST_F(Hdf5Layout, LiveFileShowsFinishedSamplesWhileTheRunGoesOn) {
     const Hdf5File f((dir_ / "plain.h5").string(), Hdf5File::Mode::ReadOnly);
     for (const auto& [k, sigma] : seen)
         EXPECT_EQ(f.readDoubleArray("/samples/" + k + "/series/sigma"), sigma) << "sample " << k;
+    EXPECT_EQ(liveScene, f.readStringAttribute("/", "scene"));
+    EXPECT_EQ(liveCreated, f.readStringAttribute("/", "created"));
     checkAgainstDocument("plain file", walkFile((dir_ / "plain.h5").string()), rows,
                          {"always", "no sweep", "compress", "biaxial_strain"}, isResultRow);
 }

@@ -111,6 +111,8 @@ ParticleFrame readFrame(const std::string& file, std::int64_t point, std::int64_
 std::vector<std::int32_t> contactCounts(const std::vector<double>& x, const std::vector<double>& y,
                                         const std::vector<double>& radius, double lx, double ly) {
     const std::size_t n = x.size();
+    if (y.size() != n || radius.size() != n)
+        throw InputError("contactCounts: x, y and radius of different lengths");
     std::vector<std::int32_t> contacts(n, 0);
     if (n == 0) return contacts;
     const double reach = 2.0 * *std::max_element(radius.begin(), radius.end());

@@ -36,6 +36,7 @@ ParticleFrame readFrame(const std::string& file, std::int64_t point, std::int64_
                         std::int64_t frame);
 
 // Contacts per particle: pairs with |r_i - r_j| < R_i + R_j, minimum image in the box.
+// InputError when the arrays differ in length.
 std::vector<std::int32_t> contactCounts(const std::vector<double>& x, const std::vector<double>& y,
                                         const std::vector<double>& radius, double lx, double ly);
 

@@ -11,6 +11,7 @@ CPU time of the production runs.
 import argparse
 import datetime
 import os
+import re
 import sys
 
 import numpy as np
@@ -107,12 +108,16 @@ def load_claims(rep, runs):
             lq = q4["load"].attrs
             dq, dqe = lq["drop"] / lq["sigma_f"], lq["drop_err"] / lq["sigma_f"]
             ok = dq - d4 > 2 * np.hypot(dqe, de4)
+            qend, qratio = strain_window(q4)
             rep.claim("S (stress discontinuity)", "the overshoot grows with pressure (μ = 0.4)",
                       f"relative drop: p0={p4.p0:g} {fmt(d4, de4, '.2f')}; "
-                      f"p0={q4.p0:g} {fmt(dq, dqe, '.2f')}",
+                      f"p0={q4.p0:g} {fmt(dq, dqe, '.2f')}; at p0={q4.p0:g} the test stops at "
+                      f"{qratio:.2g} ε_f",
                       f"N={q4.particles}, {l4['count']} + {lq['count']} samples",
-                      AGREE if ok else (CANNOT + " (difference below 2 s.e.)"
-                                        if abs(dq - d4) <= 2 * np.hypot(dqe, de4) else DISAGREE))
+                      AGREE if ok else
+                      (CANNOT + " (the strain window ends before 2 ε_f)" if qratio < 2 or short
+                       else (CANNOT + " (difference below 2 s.e.)"
+                             if abs(dq - d4) <= 2 * np.hypot(dqe, de4) else DISAGREE)))
     sf = "; ".join(f"μ={pt.mu:g}: {fmt(pt['load'].attrs['sigma_f'], pt['load'].attrs['sigma_f_err'], '.3g')}"
                    f" at ε_f {fmt(pt['load'].attrs['eps_f'], pt['load'].attrs['eps_f_err'], '.2g')}"
                    for pt in strain.points if pt.has("load"))
@@ -396,11 +401,16 @@ def ensemble_section(runs, timing):
                      f"{', '.join(map(str, sorted(spp)))} | {', '.join(map(str, sorted(n)))} | "
                      f"{wall:.0f} |")
     lines.append("")
-    lines.append(f"Sum of the per-sample wall times: {total:.0f} s ({total / 60:.1f} min). Samples "
-                 "ran two at a time (`--threads 2`, `nice -n 10`) on a 2-core machine shared with "
-                 "four other engineers' builds and tests (load average 10-14), so wall time per "
-                 "sample is several times its CPU time; the CPU times below are the honest cost.")
+    lines.append(f"Sum of the per-sample wall times: {total:.0f} s ({total / 60:.1f} min). The runs "
+                 "shared a 2-core machine with other sessions under `nice -n 10`, so a sample's "
+                 "wall time is several times its CPU time; the CPU (user) times below are the "
+                 "cost.")
     if timing and os.path.exists(timing):
+        text = open(timing).read()
+        user = sum(float(u) for u in re.findall(r"user ([0-9.]+) s", text))
+        wall = sum(float(w) for w in re.findall(r"wall ([0-9.]+) s", text))
+        lines += ["", f"Total of the production runs: {user:.0f} s of CPU (user, {user / 60:.1f} "
+                  f"min) in {wall / 60:.0f} min of wall time (some runs overlapped)."]
         lines += ["", "Production runs (`/usr/bin/time`, from `results/runs/timing.txt`):", "",
                   "```"] + open(timing).read().strip().splitlines() + ["```"]
     prov = next(iter(runs.values()))

@@ -5,7 +5,8 @@
 #                                  slim files results/runs/*.h5, then draw and write the report
 #                                  (without run files: only redraw from results/runs/*.h5)
 #   results/regenerate.sh --run    first rerun the ensembles of scenes/paper-*.toml
-#                                  (about 25 min of CPU at N = 1600; nice -n 10, 2 threads)
+#                                  (14 min of CPU at N = 1600, measured; 1.5 h of wall time on
+#                                  the shared 2-core machine under nice -n 10)
 #
 # GRAINS (default build/release/grains) names the binary, RAW (default build/paper-runs)
 # the folder of the full run files (tens of MB each, not committed).

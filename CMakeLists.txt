@@ -66,6 +66,8 @@ file(GLOB_RECURSE GRAINS_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_SOURCE_DIR}/protocols/*.cpp)
 list(FILTER GRAINS_SOURCES EXCLUDE REGEX ".*/protocols/(cli/main|mpi/.*)\\.cpp$")
 add_library(grains_engine STATIC ${GRAINS_SOURCES})
+# The flags of this build type, for the provenance (the regression suite keys on them).
+string(TOUPPER "${CMAKE_BUILD_TYPE}" GRAINS_BUILD_TYPE)
 # Installed and exported as grains::grains (libgrains.a); docs/library.md.
 add_library(grains::grains ALIAS grains_engine)
 set_target_properties(grains_engine PROPERTIES EXPORT_NAME grains OUTPUT_NAME grains)
@@ -86,7 +88,7 @@ target_link_libraries(grains_engine
 target_include_directories(grains_engine SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS} ${GRAINS_XSIMD_INCLUDES})
 target_compile_definitions(grains_engine PUBLIC ${HDF5_C_DEFINITIONS}
   GRAINS_VERSION="${PROJECT_VERSION}"
-  GRAINS_CXX_FLAGS="${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_RELEASE}$<$<BOOL:${GRAINS_NATIVE}>: -march=native>"
+  GRAINS_CXX_FLAGS="${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${GRAINS_BUILD_TYPE}}$<$<BOOL:${GRAINS_NATIVE}>: -march=native>$<$<BOOL:${GRAINS_SANITIZE}>: -fsanitize=address,undefined>"
   GRAINS_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
 add_executable(grains protocols/cli/main.cpp)
 target_link_libraries(grains PRIVATE grains_engine grains_warnings)

@@ -65,6 +65,14 @@ double Engine::stableTimeStep() const {
 
 void Engine::rebuildList() {
     const std::size_t n = p_.size();
+    // The box shrinks under compression and strain; below this the minimum image is wrong.
+    const double listRange = 2.0 * rmax_ + settings_.skin;
+    if (box_.lx <= 2.0 * listRange || box_.ly <= 2.0 * listRange)
+        throw RunError("box " + std::to_string(box_.lx) + " x " + std::to_string(box_.ly) +
+                       " at step " + std::to_string(step_) +
+                       " is smaller than twice the list range " + std::to_string(listRange) +
+                       " (2 R_max + skin): a disk would meet its own periodic image; likely "
+                       "cause: a strain too large for this few particles");
     for (std::size_t i = 0; i < n; ++i) {
         const double sx = std::floor(p_.x[i] / box_.lx), sy = std::floor(p_.y[i] / box_.ly);
         if (sx != 0.0) {

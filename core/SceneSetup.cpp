@@ -55,9 +55,21 @@ double stableTimeStep(const SceneConfig& scene) {
     }
     const double mmin = scene.system.density * M_PI * rmin * rmin;
     const ContactConfig& c = scene.contact;
-    const double k =
-        std::max(c.kn, c.mu > 0.0 ? c.kt * (1.0 + 1.0 / scene.system.inertiaFactor) : 0.0);
-    return 2.0 / std::sqrt(2.0 * k / mmin);
+    const double rotating = 1.0 + 1.0 / scene.system.inertiaFactor;
+    const double k = std::max(c.kn, c.mu > 0.0 ? c.kt * rotating : 0.0);
+    const double omega = std::sqrt(2.0 * k / mmin);
+    // Damping shortens the explicit step: the pair drag damps the relative motion at
+    // gamma_n (gamma_t (1 + 1/inertia_factor) tangentially, with rotation), the global drag
+    // every velocity at its rate; dt < (2/omega)(sqrt(1 + z^2) - z), z = gamma/(2 omega),
+    // which is 2/omega undamped and 2/gamma for a heavily damped one.
+    const EffectSet e = selectEffects(scene.contact, scene.drag, scene.effects);
+    double gamma = 0.0;
+    if (e.has(kNormalDrag)) gamma = c.gammaN;
+    if (e.has(kTangentialDrag))
+        gamma = std::max(gamma, c.gammaT * (e.has(kRotation) ? rotating : 1.0));
+    if (e.has(kGlobalDrag)) gamma += scene.drag.rate;
+    const double z = gamma / (2.0 * omega);
+    return 2.0 / omega * (std::sqrt(1.0 + z * z) - z);
 }
 
 void checkTimeStep(const SceneConfig& scene) {
@@ -65,7 +77,8 @@ void checkTimeStep(const SceneConfig& scene) {
     if (scene.run.dt >= bound)
         throw InputError(scene.sourcePath + ": [run] dt = " + std::to_string(scene.run.dt) +
                          " is above the stability bound " + std::to_string(bound) +
-                         " of the stiffest contact (2/omega_max, omega_max^2 = 2 k_max/m_min)");
+                         " of the stiffest, most damped contact ((2/omega)(sqrt(1 + z^2) - z), "
+                         "omega^2 = 2 k_max/m_min, z = gamma_max/(2 omega))");
 }
 
 EngineSettings engineSettingsFor(const SceneConfig& scene) {

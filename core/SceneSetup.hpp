@@ -27,7 +27,8 @@ EngineSettings engineSettingsFor(const SceneConfig& scene);
 
 // The largest stable velocity-Verlet step for the stiffest contact of the scene: the
 // lightest pair oscillates at omega^2 = 2 k / m_min, with k the larger of k_n and the
-// rotating tangential spring k_t (1 + 1/inertia_factor); dt < 2/omega.
+// rotating tangential spring k_t (1 + 1/inertia_factor); dt < 2/omega without damping,
+// less with pair or global drag (see SceneSetup.cpp).
 double stableTimeStep(const SceneConfig& scene);
 
 // Throws InputError naming the bound when the scene's dt is not below it.

@@ -16,6 +16,7 @@
 #include "core/Rng.hpp"
 #include "core/SceneSetup.hpp"
 #include "core/config/SceneParser.hpp"
+#include "core/io/AtomicFile.hpp"
 #include "protocols/Progress.hpp"
 #include "protocols/ResultFile.hpp"
 #include "protocols/SampleCheckpoint.hpp"
@@ -76,13 +77,20 @@ void prepareParts(const RunOptions& o, const fs::path& out, const fs::path& part
         if (fs::exists(out) && !o.force)
             throw InputError(o.out +
                              ": exists; use --force to replace it or --resume to finish it");
-        if (fs::exists(parts) && !o.force)
+        // Without its manifest the folder is what kill -9 leaves between creating it and
+        // writing the manifest: debris, not a run to resume.
+        if (fs::exists(parts / "manifest.txt") && !o.force)
             throw InputError(parts.string() +
                              ": an interrupted run is here; use --resume to finish it or "
                              "--force to start over");
         fs::remove_all(parts);
         fs::create_directories(parts);
-        std::ofstream(parts / "manifest.txt") << "created = \"" << utcNow() << "\"\n" << manifest;
+        {
+            AtomicFile manifestFile((parts / "manifest.txt").string());
+            std::ofstream(manifestFile.temporaryPath()) << "created = \"" << utcNow() << "\"\n"
+                                                        << manifest;
+            manifestFile.commit();
+        }
     }
 }
 

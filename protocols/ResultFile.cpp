@@ -1,5 +1,9 @@
 #include "protocols/ResultFile.hpp"
 
+#include <sys/resource.h>
+#include <sys/statvfs.h>
+
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -72,8 +76,38 @@ bool samplePartComplete(const std::string& partPath) {
     }
 }
 
+namespace {
+
+// HDF5 1.10 can crash inside H5Ocopy when a write fails half-way (a full disk), so the room
+// for the result (about the parts' total size) is checked before the copy starts: free
+// space on the output's file system and the process's file size limit (ulimit -f).
+void checkRoomFor(const std::string& finalPath,
+                  const std::vector<std::pair<SamplePlace, std::string>>& parts) {
+    std::uintmax_t need = 64 * 1024;  // the root's provenance and the group structure
+    for (const auto& part : parts) need += std::filesystem::file_size(part.second);
+    const std::filesystem::path folder = std::filesystem::path(finalPath).parent_path();
+    struct statvfs disk {};
+    const bool known = ::statvfs(folder.empty() ? "." : folder.c_str(), &disk) == 0;
+    const std::uintmax_t available = known ? std::uintmax_t(disk.f_bavail) * disk.f_frsize : need;
+    struct rlimit limit {};
+    const std::uintmax_t maxFile =
+        ::getrlimit(RLIMIT_FSIZE, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY
+            ? std::uintmax_t(limit.rlim_cur)
+            : need;
+    if (need > available || need > maxFile)
+        throw RunError(
+            finalPath + ": no room for the result: it needs about " + std::to_string(need / 1024) +
+            " kB, " + std::to_string(available / 1024) + " kB are free there" +
+            (maxFile < need
+                 ? " and files may not exceed " + std::to_string(maxFile / 1024) + " kB (ulimit -f)"
+                 : std::string()));
+}
+
+}  // namespace
+
 void assembleResultFile(const std::string& finalPath, const RunProvenance& prov,
                         const std::vector<std::pair<SamplePlace, std::string>>& parts) {
+    checkRoomFor(finalPath, parts);
     const std::string tmp = temporaryPathFor(finalPath);
     try {
         Hdf5File out(tmp, Hdf5File::Mode::CreateTruncate);

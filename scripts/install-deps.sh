@@ -9,6 +9,7 @@ packages=(
   lammps                      # the peer of the cross-validation tests and benchmarks
   openmpi-bin libopenmpi-dev  # the optional MPI ensemble path
   clang-format
+  clang libclang-rt-14-dev    # libFuzzer for scripts/fuzz.sh
   python3 python3-numpy python3-h5py python3-matplotlib
 )
 missing=()

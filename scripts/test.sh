@@ -7,3 +7,10 @@ scripts/install-deps.sh
 scripts/check-format.sh
 scripts/build.sh
 ctest --preset release -j "$(nproc)"
+# AddressSanitizer + UndefinedBehaviorSanitizer build: the unit tests without the labels
+# slow and lammps, then the fuzzers (clang + libFuzzer) for a bounded time.
+cmake --preset debug-sanitize > /dev/null
+cmake --build --preset debug-sanitize -j "$(nproc)" --target grains grains_tests \
+    fuzz_replay_sceneparser fuzz_replay_lammpsdata
+ctest --preset debug-sanitize -j "$(nproc)"
+FUZZ_SECONDS=${FUZZ_SECONDS:-60} scripts/fuzz.sh

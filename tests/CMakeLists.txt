@@ -12,5 +12,25 @@ endif()
 include(GoogleTest)
 # Passive waiting: on a loaded 2-core machine libgomp's spinning threads steal the cores
 # their partners need, and a two-thread test takes seconds instead of milliseconds.
+# Labels: `lammps` needs the lmp binary, `slow` takes seconds in Release (minutes under
+# the sanitizers: the debug-sanitize preset skips both), `regression` compares with
+# results/golden/. Each test is discovered by exactly one of the calls below.
+set(GRAINS_LAMMPS_TESTS "LammpsCrossValidation.*")
+set(GRAINS_SLOW_TESTS
+    "EnsembleRun.*:MpiEnsemble.*:PaperPhysics.*:Protocol.*:HardCasesLong*:FaultsKill.*"
+    ":Conservation.EnergyIsBoundedWithoutDampingOverALongRun"
+    ":Conservation.LinearMomentumIsConservedToRoundOffWithoutGlobalDrag")
+string(JOIN "" GRAINS_SLOW_TESTS ${GRAINS_SLOW_TESTS})
+set(GRAINS_REGRESSION_TESTS "*/Regression.*:RegressionTolerance.*")
+set(GRAINS_TEST_PROPERTIES TIMEOUT 900 ENVIRONMENT OMP_WAIT_POLICY=passive)
+gtest_discover_tests(grains_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${GRAINS_LAMMPS_TESTS}"
+                     PROPERTIES ${GRAINS_TEST_PROPERTIES} LABELS lammps)
+gtest_discover_tests(grains_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${GRAINS_SLOW_TESTS}"
+                     PROPERTIES ${GRAINS_TEST_PROPERTIES} LABELS slow)
+gtest_discover_tests(grains_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${GRAINS_REGRESSION_TESTS}"
+                     PROPERTIES ${GRAINS_TEST_PROPERTIES} LABELS regression)
 gtest_discover_tests(grains_tests DISCOVERY_TIMEOUT 60
-                     PROPERTIES TIMEOUT 900 ENVIRONMENT OMP_WAIT_POLICY=passive)
+  TEST_FILTER "-${GRAINS_LAMMPS_TESTS}:${GRAINS_SLOW_TESTS}:${GRAINS_REGRESSION_TESTS}"
+  PROPERTIES ${GRAINS_TEST_PROPERTIES})
+
+add_subdirectory(fuzz)

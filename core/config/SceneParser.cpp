@@ -3,6 +3,7 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -547,6 +548,71 @@ void resolveLammpsData(SceneConfig& c, const std::string& sourceName, const std:
     data = resolved.string();
 }
 
+// TOML allows non-ASCII characters only in comments and strings. toml++ 3.3 (Debian 12)
+// reaches undefined behaviour when it meets one where whitespace may stand (upstream
+// issues #190 and #295: a bare non-ASCII character, or one right after a line-ending
+// backslash in a """ string), so such text is refused here, before toml++ sees it.
+void checkNonAsciiPlacement(std::string_view t, const std::string& source) {
+    enum class In { Toml, Comment, Basic, Literal, MultiBasic, MultiLiteral };
+    In in = In::Toml;
+    std::size_t line = 1, lineStart = 0;
+    auto refuse = [&](std::size_t at, const char* where) {
+        throw InputError(source + ":" + std::to_string(line) + ":" +
+                         std::to_string(at - lineStart + 1) + ": non-ASCII character " + where +
+                         " (TOML allows them only in comments and strings)");
+    };
+    auto starts = [&](std::size_t at, std::string_view s) { return t.substr(at, s.size()) == s; };
+    for (std::size_t i = 0; i < t.size(); ++i) {
+        const char c = t[i];
+        if (c == '\n') {
+            ++line, lineStart = i + 1;
+            if (in == In::Comment || in == In::Basic || in == In::Literal) in = In::Toml;
+            continue;
+        }
+        switch (in) {
+            case In::Toml:
+                if (static_cast<unsigned char>(c) >= 0x80) refuse(i, "outside a string or comment");
+                if (c == '#') in = In::Comment;
+                if (c == '"') in = starts(i, "\"\"\"") ? (i += 2, In::MultiBasic) : In::Basic;
+                if (c == '\'') in = starts(i, "'''") ? (i += 2, In::MultiLiteral) : In::Literal;
+                break;
+            case In::Comment:
+                break;
+            case In::Basic:
+                if (c == '\\')
+                    ++i;
+                else if (c == '"')
+                    in = In::Toml;
+                break;
+            case In::Literal:
+                if (c == '\'') in = In::Toml;
+                break;
+            case In::MultiBasic:
+                if (c == '\\') {
+                    std::size_t j = i + 1;
+                    while (j < t.size() && (t[j] == ' ' || t[j] == '\t' || t[j] == '\r')) ++j;
+                    if (j < t.size() && t[j] == '\n') {  // line-ending backslash
+                        while (j < t.size() && std::isspace(static_cast<unsigned char>(t[j]))) {
+                            if (t[j] == '\n') ++line, lineStart = j + 1;
+                            ++j;
+                        }
+                        if (j < t.size() && static_cast<unsigned char>(t[j]) >= 0x80)
+                            refuse(j, "right after a line-ending backslash");
+                        i = j - 1;
+                    } else {
+                        ++i;
+                    }
+                } else if (starts(i, "\"\"\"")) {
+                    in = In::Toml, i += 2;
+                }
+                break;
+            case In::MultiLiteral:
+                if (starts(i, "'''")) in = In::Toml, i += 2;
+                break;
+        }
+    }
+}
+
 std::string oneLine(std::string_view s) {
     std::string out(s);
     std::replace(out.begin(), out.end(), '\n', ' ');
@@ -557,6 +623,7 @@ std::string oneLine(std::string_view s) {
 
 SceneConfig parseSceneText(const std::string& text, const std::string& sourceName) {
     const std::string source = sourceName.empty() ? "<built-in scene>" : sourceName;
+    checkNonAsciiPlacement(text, source);
     toml::table doc;
     try {
         doc = toml::parse(text, sourceName);
@@ -609,15 +676,21 @@ std::string renderResolvedScene(const SceneConfig& config) {
         if (kind == nullptr)
             throw std::logic_error("renderResolvedScene: unknown protocol kind " +
                                    tomlString(p.kind));
-        for (const auto& [name, x] : p.numbers)
+        // Plain references, not structured bindings: clang before 16 (the fuzz build)
+        // cannot capture a structured binding in a lambda.
+        for (const auto& entry : p.numbers) {
+            const std::string& name = entry.first;
             if (std::none_of(kind->keys.begin(), kind->keys.end(),
                              [&](const SceneKey& k) { return k.name == name && k.isNumber(); }))
                 throw std::logic_error("renderResolvedScene: " + p.kind + " has no number " + name);
-        for (const auto& [name, x] : p.lists)
+        }
+        for (const auto& entry : p.lists) {
+            const std::string& name = entry.first;
             if (std::none_of(kind->keys.begin(), kind->keys.end(), [&](const SceneKey& k) {
                     return k.name == name && k.type == KeyType::FloatList;
                 }))
                 throw std::logic_error("renderResolvedScene: " + p.kind + " has no list " + name);
+        }
         out += "\n[[protocol]]\nkind = " + tomlString(p.kind) + "\n";
         for (const SceneKey& key : kind->keys) {
             // A key the caller left out is written with its default, so the text is complete.

@@ -58,6 +58,11 @@ class Handle {
 class Guard {
   public:
     Guard() : lock_(Hdf5File::libraryMutex()) {
+        // HDF5 1.10 keeps a file whose close failed (a full disk) half open and crashes
+        // closing it again in its exit handler; every file here is closed explicitly, so
+        // the handler is not needed. Must precede the library's initialisation.
+        static const bool noExitHandler = (H5dont_atexit(), true);
+        (void)noExitHandler;
         thread_local bool silenced = false;
         if (!silenced) {
             H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);

@@ -97,9 +97,7 @@ void Engine::rebuildList() {
         sortGrid_.release();
     }
     // The pair forces are recomputed right after the build: free them for its peak.
-    AlignedVector<double>().swap(pairFx_);
-    AlignedVector<double>().swap(pairFy_);
-    AlignedVector<double>().swap(pairTq_);
+    releaseScratch();
     list_.build(p_, box_, settings_.skin, settings_.threads);
     p_.xBuild.assign(p_.x.begin(), p_.x.end());
     p_.yBuild.assign(p_.y.begin(), p_.y.end());
@@ -110,8 +108,20 @@ void Engine::rebuildList() {
     pairTq_.resize(pairs);
 }
 
+void Engine::releaseScratch() {
+    AlignedVector<double>().swap(pairFx_);
+    AlignedVector<double>().swap(pairFy_);
+    AlignedVector<double>().swap(pairTq_);
+    sortGrid_.release();
+}
+
 void Engine::computeForces(bool updateHistory, bool kick) {
     const std::size_t pairs = list_.pairCount();
+    if (pairFx_.size() != pairs) {  // after releaseScratch()
+        pairFx_.resize(pairs);
+        pairFy_.resize(pairs);
+        pairTq_.resize(pairs);
+    }
     const PairInputs in{list_.pairI.data(), list_.pairJ.data(), pairs,        p_.x.data(),
                         p_.y.data(),        p_.vx.data(),       p_.vy.data(), p_.omega.data(),
                         p_.radius.data(),   p_.mass.data(),     box_.lx,      box_.ly};

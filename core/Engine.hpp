@@ -66,6 +66,11 @@ class Engine {
     // The largest time step for which the stiffest contact stays stable (Verlet: 2/omega_max).
     double stableTimeStep() const;
 
+    // Frees the per-pair force scratch (24 bytes per listed pair) and the cell binnings,
+    // e.g. before the final state is copied out; the next force evaluation allocates them
+    // again, so nothing of the state is lost.
+    void releaseScratch();
+
   private:
     friend struct EngineCheckpointAccess;  // core/EngineCheckpoint.cpp saves and restores
     void rebuildList();

@@ -82,15 +82,12 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     }
     for (std::size_t i = 0; i < n; ++i) newRowStart[i + 1] += newRowStart[i];
     const std::size_t pairs = static_cast<std::size_t>(newRowStart[n]);
-    AlignedVector<std::int32_t> newI(pairs), newJ(pairs);
+    AlignedVector<std::int32_t> newJ(pairs);
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (std::size_t i = 0; i < n; ++i) {
         std::int32_t k = newRowStart[i];
         const std::int32_t begin = k;
-        forEachPartner(i, [&](std::int32_t j) {
-            newI[static_cast<std::size_t>(k)] = static_cast<std::int32_t>(i);
-            newJ[static_cast<std::size_t>(k++)] = j;
-        });
+        forEachPartner(i, [&](std::int32_t j) { newJ[static_cast<std::size_t>(k++)] = j; });
         std::sort(newJ.begin() + begin, newJ.begin() + k);
     }
 
@@ -103,10 +100,15 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
         oldH0.swap(history0);
         oldH1.swap(history1);
         rowStart.swap(newRowStart);
-        pairI.swap(newI);
         pairJ.swap(newJ);
         mergeHistory(oldI, oldJ, oldH0, oldH1);
     }
+    // The first members follow from the row starts; filled once the old list is freed.
+    pairI.resize(pairs);
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::size_t i = 0; i < n; ++i)
+        std::fill(pairI.begin() + rowStart[i], pairI.begin() + rowStart[i + 1],
+                  static_cast<std::int32_t>(i));
     buildTranspose(n);
     ++builds_;
 }
@@ -115,17 +117,23 @@ void VerletList::mergeHistory(const AlignedVector<std::int32_t>& oldI,
                               const AlignedVector<std::int32_t>& oldJ,
                               const AlignedVector<double>& oldH0,
                               const AlignedVector<double>& oldH1) {
-    const std::size_t pairs = pairI.size();
+    // The new pairs are those of rowStart and pairJ (pairI is filled afterwards).
+    const std::size_t pairs = pairJ.size();
     history0.assign(historyComponents_ >= 1 ? pairs : 0, 0.0);
     history1.assign(historyComponents_ >= 2 ? pairs : 0, 0.0);
     if (historyComponents_ == 0 || oldH0.empty()) return;
     std::size_t o = 0;
-    for (std::size_t k = 0; k < pairs; ++k) {
-        const std::uint64_t key = pairKey(pairI[k], pairJ[k]);
-        while (o < oldI.size() && pairKey(oldI[o], oldJ[o]) < key) ++o;
-        if (o < oldI.size() && pairKey(oldI[o], oldJ[o]) == key) {
-            history0[k] = oldH0[o];
-            if (historyComponents_ >= 2 && !oldH1.empty()) history1[k] = oldH1[o];
+    const std::size_t n = rowStart.size() - 1;
+    for (std::size_t i = 0; i < n; ++i) {
+        const auto first = static_cast<std::size_t>(rowStart[i]);
+        const auto last = static_cast<std::size_t>(rowStart[i + 1]);
+        for (std::size_t k = first; k < last; ++k) {
+            const std::uint64_t key = pairKey(static_cast<std::int32_t>(i), pairJ[k]);
+            while (o < oldI.size() && pairKey(oldI[o], oldJ[o]) < key) ++o;
+            if (o < oldI.size() && pairKey(oldI[o], oldJ[o]) == key) {
+                history0[k] = oldH0[o];
+                if (historyComponents_ >= 2 && !oldH1.empty()) history1[k] = oldH1[o];
+            }
         }
     }
 }

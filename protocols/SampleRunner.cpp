@@ -28,9 +28,9 @@ EngineSettings sampleSettings(const SceneConfig& scene, int threads, std::size_t
 }
 
 void fillFinalState(const Engine& engine, FinalState& f) {
-    const PositionSnapshot final = capturePositions(engine);
+    PositionSnapshot final = capturePositions(engine);
     const ParticleStore& p = engine.particles();
-    f.lx = final.lx, f.ly = final.ly, f.x = final.x, f.y = final.y;
+    f.lx = final.lx, f.ly = final.ly, f.x = std::move(final.x), f.y = std::move(final.y);
     f.vx.resize(p.size()), f.vy.resize(p.size()), f.omega.resize(p.size());
     f.radius.resize(p.size()), f.type.resize(p.size());
     for (std::size_t i = 0; i < p.size(); ++i) {
@@ -107,6 +107,7 @@ SampleRecord runSample(const SceneConfig& scene, std::int64_t index, std::uint64
             }
         }
     }
+    engine->releaseScratch();  // the final state's copy then fits in the memory of a step
     fillFinalState(*engine, record.final);
     record.steps = engine->stepCount();
     record.wallSeconds = wallSeconds();

@@ -87,6 +87,9 @@ void Engine::rebuildList() {
         if (p_.x[i] >= box_.lx) p_.x[i] = 0.0, ++p_.imageX[i];
         if (p_.y[i] >= box_.ly) p_.y[i] = 0.0, ++p_.imageY[i];
     }
+    // The pair forces are recomputed right after the build: free them for the peak of the
+    // relabel and the build.
+    releaseScratch();
     const bool sortDue = settings_.sortEvery > 0 &&
                          (list_.builds() == 0 || step_ - lastSortStep_ >= settings_.sortEvery);
     if (sortDue && sortGrid_.bin(p_.x.data(), p_.y.data(), n, box_, 2.0 * rmax_ + settings_.skin)) {
@@ -96,8 +99,6 @@ void Engine::rebuildList() {
         lastSortStep_ = step_;
         sortGrid_.release();
     }
-    // The pair forces are recomputed right after the build: free them for its peak.
-    releaseScratch();
     list_.build(p_, box_, settings_.skin, settings_.threads);
     p_.xBuild.assign(p_.x.begin(), p_.x.end());
     p_.yBuild.assign(p_.y.begin(), p_.y.end());

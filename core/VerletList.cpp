@@ -100,6 +100,7 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
         oldH0.swap(history0);
         oldH1.swap(history1);
         rowStart.swap(newRowStart);
+        AlignedVector<std::int32_t>().swap(newRowStart);  // now the old row starts
         pairJ.swap(newJ);
         mergeHistory(oldI, oldJ, oldH0, oldH1);
     }
@@ -154,9 +155,10 @@ void VerletList::relabel(std::span<const std::int32_t> order) {
     for (std::size_t s = 0; s < order.size(); ++s)
         newSlot[static_cast<std::size_t>(order[s])] = static_cast<std::int32_t>(s);
     const std::size_t pairs = pairI.size();
-    std::vector<std::size_t> perm(pairs);
+    // 4 + 8 + 1 bytes per pair on top of the list: a relabel happens at the peak of a build.
+    std::vector<std::uint32_t> perm(pairs);
     AlignedVector<std::int32_t> a(pairs), b(pairs);
-    std::vector<double> sign(pairs, 1.0);
+    std::vector<std::int8_t> flip(pairs, 0);
     for (std::size_t k = 0; k < pairs; ++k) {
         const std::int32_t i = newSlot[static_cast<std::size_t>(pairI[k])];
         const std::int32_t j = newSlot[static_cast<std::size_t>(pairJ[k])];
@@ -165,10 +167,10 @@ void VerletList::relabel(std::span<const std::int32_t> order) {
         // A pair whose members swap sees its history from the other side: the vector
         // displacement of i relative to j flips; the scalar along e_t does not, because
         // e_t flips with e_n.
-        if (i > j && historyComponents_ == 2) sign[k] = -1.0;
+        if (i > j && historyComponents_ == 2) flip[k] = 1;
     }
-    std::iota(perm.begin(), perm.end(), std::size_t{0});
-    std::sort(perm.begin(), perm.end(), [&](std::size_t u, std::size_t v) {
+    std::iota(perm.begin(), perm.end(), std::uint32_t{0});
+    std::sort(perm.begin(), perm.end(), [&](std::uint32_t u, std::uint32_t v) {
         return pairKey(a[u], b[u]) < pairKey(a[v], b[v]);
     });
     AlignedVector<double> h0(history0.size()), h1(history1.size());
@@ -176,8 +178,9 @@ void VerletList::relabel(std::span<const std::int32_t> order) {
         const std::size_t o = perm[k];
         pairI[k] = a[o];
         pairJ[k] = b[o];
-        if (!history0.empty()) h0[k] = sign[o] * history0[o];
-        if (!history1.empty()) h1[k] = sign[o] * history1[o];
+        const double sign = flip[o] ? -1.0 : 1.0;
+        if (!history0.empty()) h0[k] = sign * history0[o];
+        if (!history1.empty()) h1[k] = sign * history1[o];
     }
     history0.swap(h0);
     history1.swap(h1);

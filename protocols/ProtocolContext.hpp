@@ -6,6 +6,7 @@
 #include "core/Box.hpp"
 #include "core/Engine.hpp"
 #include "core/config/SceneConfig.hpp"
+#include "protocols/ProtocolCheckpoint.hpp"
 #include "protocols/SampleRecord.hpp"
 
 namespace grains {
@@ -17,6 +18,10 @@ struct ProtocolContext {
     int protocolIndex = 0;
     const std::atomic<bool>* cancel = nullptr;  // set on Ctrl-C: stop at the next record step
     const Engine* prepared = nullptr;  // the state after compress (oscillate restarts from it)
+    // Checkpoints inside the protocol (protocols/ProtocolCheckpoint.hpp): the loop state to
+    // go on from when the sample resumes inside this protocol, and who takes new ones.
+    const ProtocolState* resume = nullptr;
+    ProtocolCheckpointer* checkpointer = nullptr;
 };
 
 // Strains relative to a reference box (the box at the protocol's start): engineering.

@@ -22,7 +22,8 @@ std::string checkpointPathFor(const std::string& partPath) {
 
 void writeSampleCheckpoint(const std::string& path, const SampleIdentity& id,
                            std::size_t protocolsDone, const SampleRecord& record,
-                           const Engine& engine, const Engine* prepared) {
+                           const Engine& engine, const Engine* prepared,
+                           const ProtocolState* inProtocol) {
     AtomicFile file(path);
     {
         Hdf5File f(file.temporaryPath(), Hdf5File::Mode::CreateTruncate);
@@ -35,6 +36,13 @@ void writeSampleCheckpoint(const std::string& path, const SampleIdentity& id,
         writeSampleRecord(f, "/record", record);
         saveEngine(engine, f, "/engine");
         if (prepared) saveEngine(*prepared, f, "/prepared");
+        if (inProtocol) {
+            f.createGroups("/protocol_state");
+            for (const auto& [name, value] : inProtocol->numbers)
+                f.writeDoubleAttribute("/protocol_state", name, value);
+            for (const auto& [name, values] : inProtocol->arrays)
+                f.writeDoubleArray("/protocol_state/" + name, values);
+        }
         f.close();
     }
     file.commit();
@@ -61,8 +69,15 @@ std::optional<SampleCheckpoint> readSampleCheckpoint(
         const EngineSettings settings = settingsFor(savedParticleCount(f, "/engine"));
         SampleCheckpoint c{static_cast<std::size_t>(f.readInt64Attribute("/", "protocols_done")),
                            readSampleRecord(f, "/record"), restoreEngine(f, "/engine", settings),
-                           std::nullopt};
+                           std::nullopt, std::nullopt};
         if (f.exists("/prepared")) c.prepared = restoreEngine(f, "/prepared", settings);
+        if (f.exists("/protocol_state")) {
+            ProtocolState& s = c.inProtocol.emplace();
+            for (const auto& name : f.attributeNames("/protocol_state"))
+                s.numbers[name] = f.readDoubleAttribute("/protocol_state", name);
+            for (const auto& name : f.children("/protocol_state"))
+                s.arrays[name] = f.readDoubleArray("/protocol_state/" + name);
+        }
         if (c.record.protocols.size() != c.protocolsDone) {
             why = "its record holds " + std::to_string(c.record.protocols.size()) +
                   " protocol results for " + std::to_string(c.protocolsDone) + " protocols done";

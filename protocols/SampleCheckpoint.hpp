@@ -1,16 +1,18 @@
 #pragma once
-// A sample's checkpoint: everything needed to go on after protocol k as if the run had
-// never stopped. It holds the engine, the record so far (series, protocol results, drops,
-// wall time spent), the post-compress engine that oscillate restarts from, and the
-// identity of the sample (resolved scene text, index, seed) so that a checkpoint of
-// another run is never picked up. Written beside the part files as sample_..._.ckpt
-// (temporary, then rename), removed once the sample's part file is complete.
+// A sample's checkpoint: everything needed to go on after protocol k, or inside it, as if
+// the run had never stopped. It holds the engine, the record so far (series, protocol
+// results, drops, wall time spent), the post-compress engine that oscillate restarts from,
+// the loop state of the protocol under way when taken inside one, and the identity of the
+// sample (resolved scene text, index, seed) so that a checkpoint of another run is never
+// picked up. Written beside the part files as sample_p<point>_<index>.ckpt (temporary,
+// then rename), removed once the sample's part file is complete (docs/checkpoints.md).
 #include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
 
 #include "core/Engine.hpp"
+#include "protocols/ProtocolCheckpoint.hpp"
 #include "protocols/SampleRecord.hpp"
 
 namespace grains {
@@ -26,6 +28,7 @@ struct SampleCheckpoint {
     SampleRecord record;
     Engine engine;
     std::optional<Engine> prepared;
+    std::optional<ProtocolState> inProtocol;  // taken inside protocol protocolsDone
 };
 
 // "OUT.h5.parts/sample_p-01_000003.h5" -> "OUT.h5.parts/sample_p-01_000003.ckpt".
@@ -33,7 +36,8 @@ std::string checkpointPathFor(const std::string& partPath);
 
 void writeSampleCheckpoint(const std::string& path, const SampleIdentity& identity,
                            std::size_t protocolsDone, const SampleRecord& record,
-                           const Engine& engine, const Engine* prepared);
+                           const Engine& engine, const Engine* prepared,
+                           const ProtocolState* inProtocol = nullptr);
 
 // The checkpoint at `path`, or nullopt with `why` saying what is wrong with it (unreadable,
 // another scene or sample, a format this build does not read). `settingsFor(n)` gives the

@@ -44,13 +44,14 @@ void fillFinalState(const Engine& engine, FinalState& f) {
 
 SampleRecord runSample(const SceneConfig& scene, std::int64_t index, std::uint64_t seed,
                        int threads, const std::atomic<bool>* cancel,
-                       const std::string& checkpointPath) {
+                       const std::string& checkpointPath, const CheckpointWritten& onCheckpoint) {
     const auto start = std::chrono::steady_clock::now();
     const bool checkpoints = !checkpointPath.empty();
     SampleIdentity identity;
     if (checkpoints) identity = {renderResolvedScene(scene), index, seed};
 
     std::optional<Engine> engine, prepared;
+    std::optional<ProtocolState> inProtocol;
     SampleRecord record;
     std::size_t first = 0;
     if (checkpoints && std::filesystem::exists(checkpointPath)) {
@@ -65,10 +66,12 @@ SampleRecord runSample(const SceneConfig& scene, std::int64_t index, std::uint64
             record = std::move(saved->record);
             engine.emplace(std::move(saved->engine));
             prepared = std::move(saved->prepared);
+            inProtocol = std::move(saved->inProtocol);
             std::fprintf(stderr,
-                         "grains: sample %lld: resuming from its checkpoint after protocol %zu "
+                         "grains: sample %lld: resuming from its checkpoint %s protocol %zu "
                          "of %zu (step %lld)\n",
-                         static_cast<long long>(index), first, scene.protocols.size(),
+                         static_cast<long long>(index), inProtocol ? "inside" : "after",
+                         inProtocol ? first + 1 : first, scene.protocols.size(),
                          static_cast<long long>(engine->stepCount()));
         } else {
             std::fprintf(stderr,
@@ -90,21 +93,40 @@ SampleRecord runSample(const SceneConfig& scene, std::int64_t index, std::uint64
                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     };
 
-    for (std::size_t i = first; i < scene.protocols.size(); ++i) {
-        ProtocolContext ctx{
-            *engine, scene, record, static_cast<int>(i), cancel, prepared ? &*prepared : nullptr};
-        record.protocols.push_back(runProtocol(ctx, scene.protocols[i]));
-        if (scene.protocols[i].kind == "compress") prepared = *engine;
-        if (checkpoints && i + 1 < scene.protocols.size()) {
-            record.wallSeconds = wallSeconds();
-            try {
-                writeSampleCheckpoint(checkpointPath, identity, i + 1, record, *engine,
-                                      prepared ? &*prepared : nullptr);
-            } catch (const std::exception& e) {
-                // The sample itself is fine; only an interruption would now cost more.
+    bool warned = false;
+    auto checkpoint = [&](std::size_t protocolsDone, const ProtocolState* state) {
+        record.wallSeconds = wallSeconds();
+        try {
+            writeSampleCheckpoint(checkpointPath, identity, protocolsDone, record, *engine,
+                                  prepared ? &*prepared : nullptr, state);
+        } catch (const std::exception& e) {
+            // The sample itself is fine; only an interruption would now cost more.
+            if (!warned)
                 std::fprintf(stderr, "grains: warning: sample %lld: no checkpoint: %s\n",
                              static_cast<long long>(index), e.what());
-            }
+            warned = true;
+            return;
+        }
+        if (onCheckpoint) onCheckpoint(protocolsDone, state != nullptr);
+    };
+    std::size_t current = first;
+    ProtocolCheckpointer inside(scene.run.checkpointEvery,
+                                [&](const ProtocolState& state) { checkpoint(current, &state); });
+    inside.startAt(engine->stepCount());
+    for (; current < scene.protocols.size(); ++current) {
+        ProtocolContext ctx{*engine,
+                            scene,
+                            record,
+                            static_cast<int>(current),
+                            cancel,
+                            prepared ? &*prepared : nullptr,
+                            current == first && inProtocol ? &*inProtocol : nullptr,
+                            checkpoints && scene.run.checkpointEvery > 0 ? &inside : nullptr};
+        record.protocols.push_back(runProtocol(ctx, scene.protocols[current]));
+        if (scene.protocols[current].kind == "compress") prepared = *engine;
+        if (checkpoints && current + 1 < scene.protocols.size()) {
+            checkpoint(current + 1, nullptr);
+            inside.startAt(engine->stepCount());
         }
     }
     engine->releaseScratch();  // the final state's copy then fits in the memory of a step

@@ -5,12 +5,10 @@
 #include <unistd.h>
 
 #include <atomic>
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <thread>
 #include <tuple>
 
 #include "core/EngineCheckpoint.hpp"
@@ -177,12 +175,15 @@ TEST_F(Checkpoint, RestoreRefusesOtherSettingsAndNonEngines) {
 }
 
 // Compaction, a strain-controlled test with drop snapshots, an oscillation (which restarts
-// from the post-compress engine): every kind of state a checkpoint carries.
+// from the post-compress engine): every kind of state a checkpoint carries. Checkpoints
+// after each protocol only.
 const char* kScene = R"([system]
 n = 150
 seed = 3
 [contact]
 mu = 0.3
+[run]
+checkpoint_every = 0
 [[protocol]]
 kind = "compress"
 p0 = 0.01
@@ -255,19 +256,110 @@ TEST_F(Checkpoint, ResumedSampleGivesTheUninterruptedPart) {
     // Interrupted (as Ctrl-C does) once the checkpoint after compress is written.
     fs::remove(ckpt);
     std::atomic<bool> cancel{false};
-    std::thread watcher([&] {
-        while (!fs::exists(ckpt)) std::this_thread::sleep_for(std::chrono::microseconds(200));
-        cancel = true;
-    });
-    EXPECT_THROW(runSample(scene, 1, seed, 1, &cancel, ckpt), RunError);
-    watcher.join();
+    EXPECT_THROW(runSample(scene, 1, seed, 1, &cancel, ckpt,
+                           [&](std::size_t protocolsDone, bool) {
+                               if (protocolsDone == 1) cancel = true;
+                           }),
+                 RunError);
     const std::int64_t interruptedAfter = done();
-    EXPECT_GE(interruptedAfter, 1);
+    EXPECT_EQ(interruptedAfter, 1);
     const SampleRecord resumed = runSample(scene, 1, seed, 1, nullptr, ckpt);
     writeSamplePart(path("resumed.h5"), resumed, place);
     EXPECT_EQ(testing::resultDifferences(path("straight.h5"), path("resumed.h5")), "")
         << "resumed after protocol " << interruptedAfter;
     EXPECT_GE(resumed.wallSeconds, 0.0);
+}
+
+// Every protocol kind, with checkpoints every 1000 steps inside them.
+const char* kEveryKindScene = R"([system]
+n = 150
+seed = 3
+[contact]
+mu = 0.3
+[run]
+checkpoint_every = 1000
+[[protocol]]
+kind = "compress"
+p0 = 0.01
+period = 10
+tolerance = 0.05
+ke_threshold = 1e-7
+record_every = 200
+[[protocol]]
+kind = "relax"
+steps = 1500
+record_every = 100
+[[protocol]]
+kind = "biaxial_stress"
+p0 = 0.01
+rate = 1e-6
+max_steps = 1500
+record_every = 50
+[[protocol]]
+kind = "biaxial_strain"
+p0 = 0.01
+rate = 4e-5
+strain = 0.04
+record_every = 20
+drop_threshold = 0.0001
+max_snapshots = 5
+[[protocol]]
+kind = "oscillate"
+p0 = 0.01
+levels = [0.2, 0.3]
+amplitude = 0.05
+omega = 0.2
+rate = 1e-4
+max_cycles = 3
+record_every = 50
+)";
+
+// Where a checkpoint file stands: protocols done, and whether it was taken inside the next.
+struct CheckpointPosition {
+    std::int64_t protocolsDone = -1;
+    bool inside = false;
+    std::size_t levelsDone = 0;  // oscillate: levels finished
+};
+
+CheckpointPosition positionOf(const std::string& file) {
+    CheckpointPosition at;
+    if (!fs::exists(file)) return at;
+    const Hdf5File f(file, Hdf5File::Mode::ReadOnly);
+    at.protocolsDone = f.readInt64Attribute("/", "protocols_done");
+    at.inside = f.exists("/protocol_state");
+    if (at.inside && f.exists("/protocol_state/moduli"))
+        at.levelsDone = f.readDoubleArray("/protocol_state/moduli").size();
+    return at;
+}
+
+// One sample interrupted inside each protocol in turn, each session resuming from the
+// checkpoint the previous one left, gives the part of a run without checkpoints.
+TEST_F(Checkpoint, SampleResumedInsideEveryProtocolGivesTheUninterruptedPart) {
+    const SceneConfig scene = parseSceneText(kEveryKindScene, "test.toml");
+    const std::uint64_t seed = deriveSeed(scene.system.seed, 0);
+    const SamplePlace place{-1, 0, 0.3, 0.01};
+    const SampleRecord straight = runSample(scene, 0, seed, 1, nullptr);
+    writeSamplePart(path("straight.h5"), straight, place);
+    ASSERT_GT(straight.drops.size(), 0u);
+    const std::string ckpt = path("sample.ckpt");
+    for (std::int64_t protocol = 0; protocol < 5; ++protocol) {
+        // Interrupted (as Ctrl-C does) once a checkpoint inside `protocol` is on disk (in
+        // oscillate: one in its second level).
+        const auto wanted = [&] {
+            const CheckpointPosition at = positionOf(ckpt);
+            return at.protocolsDone == protocol && at.inside && (protocol < 4 || at.levelsDone > 0);
+        };
+        std::atomic<bool> cancel{false};
+        EXPECT_THROW(runSample(scene, 0, seed, 1, &cancel, ckpt,
+                               [&](std::size_t, bool) {
+                                   if (wanted()) cancel = true;
+                               }),
+                     RunError);
+        ASSERT_TRUE(wanted()) << "the run was not interrupted inside protocol " << protocol;
+    }
+    const SampleRecord resumed = runSample(scene, 0, seed, 1, nullptr, ckpt);
+    writeSamplePart(path("resumed.h5"), resumed, place);
+    EXPECT_EQ(testing::resultDifferences(path("straight.h5"), path("resumed.h5")), "");
 }
 
 TEST_F(Checkpoint, CheckpointOfAnotherSampleOrSceneIsIgnored) {

@@ -1,5 +1,6 @@
-// The ensemble path through the real command line: resume after kill -9, shards and
-// merge give the same results as one uninterrupted run; bad situations are refused.
+// The ensemble path through the real command line: resume after kill -9 (from part files
+// and sample checkpoints), shards and merge give the same results as one uninterrupted
+// run; bad situations are refused.
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -20,6 +21,8 @@ n = 300
 seed = 5
 [contact]
 mu = 0.3
+[run]
+checkpoint_every = 5000
 [[protocol]]
 kind = "compress"
 p0 = 0.01

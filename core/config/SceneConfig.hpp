@@ -63,7 +63,7 @@ struct RunConfig {
     std::string kernel = "simd";  // "simd" or "scalar" (the reference)
     std::string precision = "double";  // of the SIMD contact law: "double" or "float"
     std::int64_t checkpointEvery =
-        0;  // steps between checkpoints inside a sample (0: protocol boundaries only)
+        100000;  // steps between checkpoints inside a protocol (0: after each protocol only)
     bool operator==(const RunConfig&) const = default;
 };
 

@@ -144,8 +144,10 @@ const std::vector<SceneKey>& sceneKeys() {
                 "Precision of the SIMD contact law: double, or float with double "
                 "accumulation of histories and sums (seed conventions only; "
                 "results/accuracy/REPORT.md gives its cost and error)."),
-        intKey("run", "checkpoint_every", "steps", "0", atLeast(0),
-               "Steps between checkpoints inside a sample (0: at protocol boundaries only)."),
+        intKey("run", "checkpoint_every", "steps", "100000", atLeast(0),
+               "Steps between checkpoints inside a protocol (0: only after each protocol); "
+               "`grains run --resume` goes on from a sample's last checkpoint "
+               "(docs/checkpoints.md)."),
         // [effects]
         boolKey("effects", "friction", "", "Tangential spring, Coulomb cap and history."),
         boolKey("effects", "rotation", "", "Rotation of the disks."),

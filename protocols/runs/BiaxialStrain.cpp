@@ -21,17 +21,35 @@ ProtocolResult runBiaxialStrain(ProtocolContext& ctx, const ProtocolConfig& p) {
     const auto every = static_cast<std::int64_t>(p.number("record_every"));
     Engine& engine = ctx.engine;
     const BarostatConfig& b = ctx.scene.barostat;
-    engine.setAxisControl(0, AxisControl::stress(-p0, b.period, b.modulus));
-    engine.setAxisControl(1, AxisControl::strainRate(-rate));
-    const Box reference = engine.box();
-
-    Observables o = recordRow(ctx, reference);
-    double sigma = 0.5 * (o.sxx - o.syy), eps = 0.0;
-    double sigmaF = sigma, epsF = 0.0, worstLateral = 0.0;
     const bool snapshots = dropThreshold > 0.0 && maxSnapshots > 0;
-    PositionSnapshot top = capturePositions(engine), bottom = top;
-    double sigmaTop = sigma, epsTop = 0.0, sigmaBottom = sigma, epsBottom = 0.0;
+    // The loop state: the strain so far, the peak, the drop detector (the last maximum and
+    // minimum of sigma with their positions).
+    Box reference;
+    double sigma = 0.0, eps = 0.0, sigmaF = 0.0, epsF = 0.0, worstLateral = 0.0;
+    PositionSnapshot top, bottom;
+    double sigmaTop = 0.0, epsTop = 0.0, sigmaBottom = 0.0, epsBottom = 0.0;
     bool falling = false;
+    std::int64_t steps = 0;
+    if (const ProtocolState* s = ctx.resume) {
+        reference = s->box("reference");
+        sigma = s->number("sigma"), eps = s->number("eps");
+        sigmaF = s->number("sigma_f"), epsF = s->number("eps_f");
+        worstLateral = s->number("worst_lateral");
+        top = s->snapshot("top"), bottom = s->snapshot("bottom");
+        sigmaTop = s->number("sigma_top"), epsTop = s->number("eps_top");
+        sigmaBottom = s->number("sigma_bottom"), epsBottom = s->number("eps_bottom");
+        falling = s->integer("falling") != 0;
+        steps = s->integer("steps");
+    } else {
+        engine.setAxisControl(0, AxisControl::stress(-p0, b.period, b.modulus));
+        engine.setAxisControl(1, AxisControl::strainRate(-rate));
+        reference = engine.box();
+        const Observables o = recordRow(ctx, reference);
+        sigma = 0.5 * (o.sxx - o.syy);
+        sigmaF = sigma;
+        top = capturePositions(engine), bottom = top;
+        sigmaTop = sigma, sigmaBottom = sigma;
+    }
     auto closeDrop = [&] {
         if (!snapshots || sigmaTop - sigmaBottom <= dropThreshold) return;
         DropSnapshot d;
@@ -50,11 +68,10 @@ ProtocolResult runBiaxialStrain(ProtocolContext& ctx, const ProtocolConfig& p) {
             drops.erase(smallest);
         }
     };
-    std::int64_t steps = 0;
     while (eps < target) {
         engine.step(every);
         steps += every;
-        o = recordRow(ctx, reference);
+        const Observables o = recordRow(ctx, reference);
         checkCancelled(ctx);
         const double s = 0.5 * (o.sxx - o.syy);
         eps = strainSince(reference, engine.box()).shear();
@@ -71,6 +88,24 @@ ProtocolResult runBiaxialStrain(ProtocolContext& ctx, const ProtocolConfig& p) {
             if (snapshots) top = capturePositions(engine);
         }
         sigma = s;
+        checkpointIfDue(ctx, [&] {
+            ProtocolState st;
+            st.numbers = {{"sigma", sigma},
+                          {"eps", eps},
+                          {"sigma_f", sigmaF},
+                          {"eps_f", epsF},
+                          {"worst_lateral", worstLateral},
+                          {"sigma_top", sigmaTop},
+                          {"eps_top", epsTop},
+                          {"sigma_bottom", sigmaBottom},
+                          {"eps_bottom", epsBottom},
+                          {"falling", falling ? 1.0 : 0.0},
+                          {"steps", static_cast<double>(steps)}};
+            st.setBox("reference", reference);
+            st.setSnapshot("top", top);
+            st.setSnapshot("bottom", bottom);
+            return st;
+        });
     }
     if (falling) closeDrop();
     std::sort(ctx.record.drops.begin(), ctx.record.drops.end(),

@@ -15,16 +15,24 @@ ProtocolResult runBiaxialStress(ProtocolContext& ctx, const ProtocolConfig& p) {
     const auto maxSteps = static_cast<std::int64_t>(p.number("max_steps"));
     Engine& engine = ctx.engine;
     const BarostatConfig& b = ctx.scene.barostat;
-    engine.setAxisControl(0, AxisControl::stress(-p0, b.period, b.modulus));
-    AxisControl axial = AxisControl::stress(-p0, b.period, b.modulus);
-    axial.targetRate = -2.0 * rate;
-    engine.setAxisControl(1, axial);
-    const Box reference = engine.box();
-    const double t0 = engine.time();
-    recordRow(ctx, reference);
-    double eps = 0.0, sigmaF = 0.0, epsF = 0.0;
-    bool failed = false;
+    Box reference;
+    double t0 = 0.0, eps = 0.0, sigmaF = 0.0, epsF = 0.0;
     std::int64_t steps = 0;
+    if (ctx.resume) {
+        reference = ctx.resume->box("reference");
+        t0 = ctx.resume->number("t0");
+        eps = ctx.resume->number("eps");
+        steps = ctx.resume->integer("steps");
+    } else {
+        engine.setAxisControl(0, AxisControl::stress(-p0, b.period, b.modulus));
+        AxisControl axial = AxisControl::stress(-p0, b.period, b.modulus);
+        axial.targetRate = -2.0 * rate;
+        engine.setAxisControl(1, axial);
+        reference = engine.box();
+        t0 = engine.time();
+        recordRow(ctx, reference);
+    }
+    bool failed = false;
     while (steps < maxSteps) {
         engine.step(every);
         steps += every;
@@ -40,6 +48,14 @@ ProtocolResult runBiaxialStress(ProtocolContext& ctx, const ProtocolConfig& p) {
             epsF = e;
             break;
         }
+        checkpointIfDue(ctx, [&] {
+            ProtocolState s;
+            s.setBox("reference", reference);
+            s.numbers["t0"] = t0;
+            s.numbers["eps"] = eps;
+            s.numbers["steps"] = static_cast<double>(steps);
+            return s;
+        });
     }
     engine.setAxisControl(0, AxisControl::fixed());
     engine.setAxisControl(1, AxisControl::fixed());

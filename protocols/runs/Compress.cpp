@@ -17,26 +17,52 @@ ProtocolResult runCompress(ProtocolContext& ctx, const ProtocolConfig& p) {
     const auto maxSteps = static_cast<std::int64_t>(p.number("max_steps"));
     const auto settle = static_cast<std::int64_t>(p.number("settle_steps"));
     Engine& engine = ctx.engine;
-    const EffectSet sceneEffects = engine.effects();
-    engine.setEffects(withoutFriction(sceneEffects));
-    engine.setAxisControl(0, AxisControl::fixed());
-    engine.setAxisControl(1, AxisControl::fixed());
-    const Box reference = engine.box();
     const auto n = static_cast<double>(engine.particles().size());
-    recordRow(ctx, reference);
-    for (std::int64_t done = 0; done < settle;) {
-        const std::int64_t chunk = std::min(every, settle - done);
+    // The loop state: the settling steps done, then the barostat steps done.
+    EffectSet sceneEffects;
+    Box reference;
+    std::int64_t settled = 0, steps = 0;
+    bool barostat = false;
+    if (ctx.resume) {
+        sceneEffects = EffectSet{static_cast<std::uint32_t>(ctx.resume->integer("scene_effects"))};
+        reference = ctx.resume->box("reference");
+        settled = ctx.resume->integer("settled");
+        steps = ctx.resume->integer("steps");
+        barostat = ctx.resume->integer("barostat") != 0;
+    } else {
+        sceneEffects = engine.effects();
+        engine.setEffects(withoutFriction(sceneEffects));
+        engine.setAxisControl(0, AxisControl::fixed());
+        engine.setAxisControl(1, AxisControl::fixed());
+        reference = engine.box();
+        recordRow(ctx, reference);
+    }
+    const auto state = [&] {
+        ProtocolState s;
+        s.numbers["scene_effects"] = static_cast<double>(sceneEffects.bits);
+        s.setBox("reference", reference);
+        s.numbers["settled"] = static_cast<double>(settled);
+        s.numbers["steps"] = static_cast<double>(steps);
+        s.numbers["barostat"] = barostat ? 1.0 : 0.0;
+        return s;
+    };
+    while (settled < settle) {
+        const std::int64_t chunk = std::min(every, settle - settled);
         engine.step(chunk);
-        done += chunk;
+        settled += chunk;
         recordRow(ctx, reference);
         checkCancelled(ctx);
+        checkpointIfDue(ctx, state);
     }
     const double modulus = ctx.scene.barostat.modulus, period = p.number("period");
-    engine.setAxisControl(0, AxisControl::stress(-p0, period, modulus));
-    engine.setAxisControl(1, AxisControl::stress(-p0, period, modulus));
+    if (!barostat) {
+        engine.setAxisControl(0, AxisControl::stress(-p0, period, modulus));
+        engine.setAxisControl(1, AxisControl::stress(-p0, period, modulus));
+        barostat = true;
+    }
     bool converged = false;
-    std::int64_t steps = 0;
-    Observables o;
+    // The observables of the last record step (a resumed run reads them off the engine).
+    Observables o = ctx.resume ? engine.observe() : Observables{};
     while (steps < maxSteps) {
         const std::int64_t chunk = std::min(every, maxSteps - steps);
         engine.step(chunk);
@@ -46,6 +72,7 @@ ProtocolResult runCompress(ProtocolContext& ctx, const ProtocolConfig& p) {
         converged = std::fabs(o.sxx + p0) <= tol * p0 && std::fabs(o.syy + p0) <= tol * p0 &&
                     (o.ekin + o.erot) / n < ke;
         if (converged) break;
+        checkpointIfDue(ctx, state);
     }
     engine.setAxisControl(0, AxisControl::fixed());
     engine.setAxisControl(1, AxisControl::fixed());

@@ -52,49 +52,96 @@ ProtocolResult runOscillate(ProtocolContext& ctx, const ProtocolConfig& p) {
     const auto cycleSteps = static_cast<std::int64_t>(std::llround(2.0 * M_PI / omega / dt));
 
     ProtocolResult r{"oscillate", {{"sigma_f", sigmaF}, {"amplitude", amplitude}}, {}};
-    std::vector<double> levels = p.lists.at("levels"), moduli, cycles, converged;
-    for (double level : levels) {
-        engine = *ctx.prepared;  // every level starts from the intact packing
-        const double sigmaL = level * sigmaF;
-        engine.setAxisControl(0, AxisControl::stress(-p0, b.period, b.modulus));
-        AxisControl axial = AxisControl::stress(-p0, b.period, b.modulus);
-        axial.targetRate = -2.0 * rate;
-        engine.setAxisControl(1, axial);
-        const Box reference = engine.box();
-        const auto rampSteps = static_cast<std::int64_t>(std::llround(sigmaL / rate / dt));
-        for (std::int64_t done = 0; done < rampSteps;) {
-            const std::int64_t chunk = std::min(every, rampSteps - done);
-            engine.step(chunk);
-            done += chunk;
-            recordRow(ctx, reference);
-            checkCancelled(ctx);
-        }
-        AxisControl hold = AxisControl::stress(-p0 - 2.0 * sigmaL, b.period, b.modulus);
-        hold.amplitude = -2.0 * amplitude;
-        hold.omega = omega;
-        engine.setAxisControl(1, hold);
+    const std::vector<double>& levels = p.lists.at("levels");
+    // The loop state: results of the finished levels, then within the current level the
+    // phase (the ramp, then the cycles), the ramp steps done, the cycles done with their
+    // last modulus, and the current cycle's steps and (eps, sigma) samples.
+    std::vector<double> moduli, cycles, converged;
+    std::size_t firstLevel = 0;
+    if (ctx.resume) {
+        moduli = ctx.resume->array("moduli");
+        cycles = ctx.resume->array("cycles");
+        converged = ctx.resume->array("converged");
+        firstLevel = moduli.size();
+    }
+    for (std::size_t level = firstLevel; level < levels.size(); ++level) {
+        const double sigmaL = levels[level] * sigmaF;
+        Box reference;
+        std::int64_t ramped = 0, inCycle = 0;
+        bool holding = false;
         double previous = 0.0, g = 0.0;
         int cycle = 0;
-        bool done = false;
-        while (cycle < maxCycles && !done) {
-            std::vector<double> eps, sigma;
-            for (std::int64_t s = 0; s < cycleSteps;) {
-                const std::int64_t chunk = std::min(every, cycleSteps - s);
+        std::vector<double> eps, sigma;
+        if (ctx.resume && level == firstLevel) {
+            const ProtocolState& s = *ctx.resume;
+            reference = s.box("reference");
+            ramped = s.integer("ramped"), inCycle = s.integer("in_cycle");
+            holding = s.integer("holding") != 0;
+            previous = s.number("previous"), g = s.number("g");
+            cycle = static_cast<int>(s.integer("cycle"));
+            eps = s.array("eps"), sigma = s.array("sigma");
+        } else {
+            engine = *ctx.prepared;  // every level starts from the intact packing
+            engine.setAxisControl(0, AxisControl::stress(-p0, b.period, b.modulus));
+            AxisControl axial = AxisControl::stress(-p0, b.period, b.modulus);
+            axial.targetRate = -2.0 * rate;
+            engine.setAxisControl(1, axial);
+            reference = engine.box();
+        }
+        const auto state = [&] {
+            ProtocolState s;
+            s.arrays = {{"moduli", moduli},
+                        {"cycles", cycles},
+                        {"converged", converged},
+                        {"eps", eps},
+                        {"sigma", sigma}};
+            s.setBox("reference", reference);
+            s.numbers["ramped"] = static_cast<double>(ramped);
+            s.numbers["in_cycle"] = static_cast<double>(inCycle);
+            s.numbers["holding"] = holding ? 1.0 : 0.0;
+            s.numbers["previous"] = previous;
+            s.numbers["g"] = g;
+            s.numbers["cycle"] = cycle;
+            return s;
+        };
+        const auto rampSteps = static_cast<std::int64_t>(std::llround(sigmaL / rate / dt));
+        while (ramped < rampSteps) {
+            const std::int64_t chunk = std::min(every, rampSteps - ramped);
+            engine.step(chunk);
+            ramped += chunk;
+            recordRow(ctx, reference);
+            checkCancelled(ctx);
+            checkpointIfDue(ctx, state);
+        }
+        if (!holding) {
+            AxisControl hold = AxisControl::stress(-p0 - 2.0 * sigmaL, b.period, b.modulus);
+            hold.amplitude = -2.0 * amplitude;
+            hold.omega = omega;
+            engine.setAxisControl(1, hold);
+            holding = true;
+        }
+        bool limitCycle = false;
+        while (cycle < maxCycles && !limitCycle) {
+            while (inCycle < cycleSteps) {
+                const std::int64_t chunk = std::min(every, cycleSteps - inCycle);
                 engine.step(chunk);
-                s += chunk;
+                inCycle += chunk;
                 const Observables o = recordRow(ctx, reference);
                 eps.push_back(strainSince(reference, engine.box()).shear());
                 sigma.push_back(0.5 * (o.sxx - o.syy));
+                checkpointIfDue(ctx, state);
             }
             checkCancelled(ctx);
             g = 0.5 * loopSlope(eps, sigma);
             ++cycle;
-            done = cycle >= 2 && std::fabs(g - previous) <= tol * std::fabs(g);
+            limitCycle = cycle >= 2 && std::fabs(g - previous) <= tol * std::fabs(g);
             previous = g;
+            eps.clear(), sigma.clear(), inCycle = 0;
+            if (cycle < maxCycles && !limitCycle) checkpointIfDue(ctx, state);
         }
         moduli.push_back(g);
         cycles.push_back(cycle);
-        converged.push_back(done ? 1.0 : 0.0);
+        converged.push_back(limitCycle ? 1.0 : 0.0);
     }
     engine.setAxisControl(0, AxisControl::fixed());
     engine.setAxisControl(1, AxisControl::fixed());

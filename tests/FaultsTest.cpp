@@ -115,12 +115,15 @@ class FaultsCli : public testing::GrainsCli {
         if (fs::exists(parts))
             for (const auto& e : fs::directory_iterator(parts))
                 if (isPart(e.path())) {
+                    // The part this test cut short stays so until a resume redoes it.
+                    if (e.path() == corrupted_ && !samplePartComplete(e.path().string())) continue;
                     EXPECT_TRUE(samplePartComplete(e.path().string()))
                         << e.path() << " is there but not complete";
                     ++n;
                 }
         return n;
     }
+    fs::path corrupted_;
 };
 
 TEST_F(FaultsCli, FailingSweepPointStopsAndKeepsTheFinishedSamples) {
@@ -218,6 +221,7 @@ TEST_F(FaultsKill, RandomMomentsThenResumeGiveTheUninterruptedFile) {
                     std::ofstream(e.path(), std::ios::binary) << bytes.substr(0, bytes.size() / 3);
                     EXPECT_FALSE(samplePartComplete(e.path().string()));
                     corrupted = true;
+                    corrupted_ = e.path();
                     break;
                 }
         }

@@ -18,8 +18,10 @@ include(GoogleTest)
 set(GRAINS_LAMMPS_TESTS "LammpsCrossValidation.*")
 set(GRAINS_SLOW_TESTS
     "EnsembleRun.*:MpiEnsemble.*:PaperPhysics.*:Protocol.*:HardCasesLong*:FaultsKill.*"
+    ":CheckpointSample.*"
     ":Conservation.EnergyIsBoundedWithoutDampingOverALongRun"
-    ":Conservation.LinearMomentumIsConservedToRoundOffWithoutGlobalDrag")
+    ":Conservation.LinearMomentumIsConservedToRoundOffWithoutGlobalDrag"
+    ":Hdf5Layout.*:PythonExample.*:PackageInstall.*")
 string(JOIN "" GRAINS_SLOW_TESTS ${GRAINS_SLOW_TESTS})
 set(GRAINS_REGRESSION_TESTS "*/Regression.*:RegressionTolerance.*")
 set(GRAINS_TEST_PROPERTIES TIMEOUT 900 ENVIRONMENT OMP_WAIT_POLICY=passive)

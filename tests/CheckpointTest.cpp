@@ -42,6 +42,9 @@ class Checkpoint : public ::testing::Test {
     fs::path dir_;
 };
 
+// The tests that run whole samples (label `slow`: minutes under the sanitizers).
+class CheckpointSample : public Checkpoint {};
+
 template <class V>
 bool sameBits(const V& a, const V& b) {
     return a.size() == b.size() &&
@@ -214,7 +217,7 @@ SampleIdentity identityOf(const SceneConfig& scene, std::int64_t index, std::uin
     return {renderResolvedScene(scene), index, seed};
 }
 
-TEST_F(Checkpoint, SampleRecordRoundTrip) {
+TEST_F(CheckpointSample, SampleRecordRoundTrip) {
     const SceneConfig scene = parseSceneText(kScene, "test.toml");
     const SampleRecord r = runSample(scene, 2, 77, 1, nullptr);
     ASSERT_GT(r.drops.size(), 0u) << "the scene should record drops";
@@ -234,7 +237,7 @@ TEST_F(Checkpoint, SampleRecordRoundTrip) {
     EXPECT_EQ(testing::resultDifferences(path("a.h5"), path("b.h5")), "");
 }
 
-TEST_F(Checkpoint, ResumedSampleGivesTheUninterruptedPart) {
+TEST_F(CheckpointSample, ResumedSampleGivesTheUninterruptedPart) {
     const SceneConfig scene = parseSceneText(kScene, "test.toml");
     const std::uint64_t seed = deriveSeed(scene.system.seed, 1);
     const SamplePlace place{-1, 1, 0.3, 0.01};
@@ -334,7 +337,7 @@ CheckpointPosition positionOf(const std::string& file) {
 
 // One sample interrupted inside each protocol in turn, each session resuming from the
 // checkpoint the previous one left, gives the part of a run without checkpoints.
-TEST_F(Checkpoint, SampleResumedInsideEveryProtocolGivesTheUninterruptedPart) {
+TEST_F(CheckpointSample, SampleResumedInsideEveryProtocolGivesTheUninterruptedPart) {
     const SceneConfig scene = parseSceneText(kEveryKindScene, "test.toml");
     const std::uint64_t seed = deriveSeed(scene.system.seed, 0);
     const SamplePlace place{-1, 0, 0.3, 0.01};
@@ -362,7 +365,7 @@ TEST_F(Checkpoint, SampleResumedInsideEveryProtocolGivesTheUninterruptedPart) {
     EXPECT_EQ(testing::resultDifferences(path("straight.h5"), path("resumed.h5")), "");
 }
 
-TEST_F(Checkpoint, CheckpointOfAnotherSampleOrSceneIsIgnored) {
+TEST_F(CheckpointSample, CheckpointOfAnotherSampleOrSceneIsIgnored) {
     const SceneConfig scene = parseSceneText(kScene, "test.toml");
     runSample(scene, 0, 5, 1, nullptr, path("s.ckpt"));
     ASSERT_TRUE(fs::exists(path("s.ckpt")));

@@ -21,9 +21,12 @@ set(GRAINS_SLOW_TESTS
     ":CheckpointSample.*"
     ":Conservation.EnergyIsBoundedWithoutDampingOverALongRun"
     ":Conservation.LinearMomentumIsConservedToRoundOffWithoutGlobalDrag"
-    ":Hdf5Layout.*:PythonExample.*:PackageInstall.*")
+    ":Hdf5Layout.*:PythonExample.*:PackageInstall.*"
+    # Under a second in Release, 25-40 s each in the sanitizer build:
+    ":Conservation.EnergyOnlyDecreasesWithUndampedFriction"
+    ":BadResultFile.FailedForcedRunsLeaveTheOldResultUntouched")
 string(JOIN "" GRAINS_SLOW_TESTS ${GRAINS_SLOW_TESTS})
-set(GRAINS_REGRESSION_TESTS "*/Regression.*:RegressionTolerance.*")
+set(GRAINS_REGRESSION_TESTS "*/Regression.*")
 set(GRAINS_TEST_PROPERTIES TIMEOUT 900 ENVIRONMENT OMP_WAIT_POLICY=passive)
 gtest_discover_tests(grains_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${GRAINS_LAMMPS_TESTS}"
                      PROPERTIES ${GRAINS_TEST_PROPERTIES} LABELS lammps)

@@ -301,7 +301,7 @@ TEST_F(Hdf5Layout, LiveFileShowsFinishedSamplesWhileTheRunGoesOn) {
     }
     ASSERT_GT(pid, 0);
     const fs::path live = dir_ / "plain.h5.parts" / "live.h5";
-    for (int wait = 0; wait < 3000 && !fs::exists(live); ++wait)
+    for (int wait = 0; wait < 30000 && !fs::exists(live); ++wait)
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
     ASSERT_TRUE(fs::exists(live)) << readText(dir_ / "log");
     ASSERT_EQ(::kill(pid, SIGSTOP), 0);
@@ -350,7 +350,8 @@ TEST_F(Hdf5Layout, LiveFileShowsFinishedSamplesWhileTheRunGoesOn) {
                                   std::to_string(seen.begin()->second.size()) + "\n");
     }
 
-    for (int wait = 0; wait < 6000 && fs::exists(dir_ / "plain.h5.parts"); ++wait)
+    // Seconds in Release; minutes under the sanitizers on a loaded machine.
+    for (int wait = 0; wait < 30000 && fs::exists(dir_ / "plain.h5.parts"); ++wait)
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
     ASSERT_TRUE(fs::exists(dir_ / "plain.h5")) << readText(dir_ / "log");
     ASSERT_FALSE(fs::exists(dir_ / "plain.h5.parts")) << "the live file outlived the run";

@@ -8,10 +8,11 @@ scripts/check-format.sh
 scripts/build.sh
 ctest --preset release -j "$(nproc)"
 # AddressSanitizer + UndefinedBehaviorSanitizer build: the unit tests without the labels
-# slow, lammps and regression (its golden scenes take minutes at -O0 with ASan), then the
+# slow, lammps and regression (its golden scenes take minutes at -O0 with ASan; not via
+# --preset, whose label filter wins over -LE), then the
 # fuzzers (clang + libFuzzer) for a bounded time.
 cmake --preset debug-sanitize > /dev/null
 cmake --build --preset debug-sanitize -j "$(nproc)" --target grains grains_tests \
     fuzz_replay_sceneparser fuzz_replay_lammpsdata
-ctest --preset debug-sanitize -j "$(nproc)" -LE 'slow|lammps|regression'
+ctest --test-dir build/sanitize -j "$(nproc)" --output-on-failure -LE 'slow|lammps|regression'
 FUZZ_SECONDS=${FUZZ_SECONDS:-60} scripts/fuzz.sh

@@ -183,7 +183,8 @@ TEST_F(FaultsKill, FullDiskStopsWithAClearErrorAndKeepsEarlierData) {
 TEST_F(FaultsCli, PartsFolderWithoutManifestIsDebrisNotARun) {
     // kill -9 between creating OUT.h5.parts and writing its manifest leaves this behind.
     fs::create_directories(dir_ / "r.h5.parts");
-    EXPECT_EQ(grains("run scene.toml --out r.h5 --samples 1 --threads 1"), 0) << log();
+    write("tiny.toml", "[system]\nn = 40\n[[protocol]]\nkind = \"relax\"\nsteps = 200\n");
+    EXPECT_EQ(grains("run tiny.toml --out r.h5 --samples 1 --threads 1"), 0) << log();
     EXPECT_TRUE(fs::exists(dir_ / "r.h5"));
     EXPECT_FALSE(fs::exists(dir_ / "r.h5.parts"));
 }

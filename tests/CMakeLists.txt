@@ -24,7 +24,9 @@ set(GRAINS_SLOW_TESTS
     ":Hdf5Layout.*:PythonExample.*:PackageInstall.*"
     # Under a second in Release, 25-40 s each in the sanitizer build:
     ":Conservation.EnergyOnlyDecreasesWithUndampedFriction"
-    ":BadResultFile.FailedForcedRunsLeaveTheOldResultUntouched")
+    ":BadResultFile.FailedForcedRunsLeaveTheOldResultUntouched"
+    # Seconds in Release, one to two minutes each in the sanitizer build:
+    ":Dump.*:StrainCorrelation.EshelbyInclusionIsFourFoldWithInverseSquareDecay")
 string(JOIN "" GRAINS_SLOW_TESTS ${GRAINS_SLOW_TESTS})
 set(GRAINS_REGRESSION_TESTS "*/Regression.*")
 set(GRAINS_TEST_PROPERTIES TIMEOUT 900 ENVIRONMENT OMP_WAIT_POLICY=passive)

@@ -50,16 +50,21 @@ build_all() {
 
 # libFuzzer returns non-zero on a crash; -error_exitcode makes that explicit. Leak
 # checking is on (the default with ASan); malloc above 1 GB is reported as a finding.
+# A fixed seed (FUZZ_SEED) makes a CI run repeat the same inputs in the same order.
 COMMON=(-error_exitcode=77 -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=1024
-        -print_final_stats=1)
+        -print_final_stats=1 -seed="${FUZZ_SEED:-1}")
 
 run_target() {  # name corpus dict
     local name=$1 seeds=$2 dict=$3
     local work="$OUT/corpus-$name" artifacts="$OUT/artifacts-$name/"
     mkdir -p "$work" "$artifacts"
-    echo "fuzz.sh: running $name for ${SECONDS_PER_TARGET}s" >&2
+    # FUZZ_RUNS bounds the run by inputs instead of time: with the fixed seed, a CI run is
+    # then the same run on every machine.
+    local bound=(-max_total_time="$SECONDS_PER_TARGET")
+    [ -n "${FUZZ_RUNS:-}" ] && bound=(-runs="$FUZZ_RUNS")
+    echo "fuzz.sh: running $name (${bound[*]}, seed ${FUZZ_SEED:-1})" >&2
     local status=0
-    "$OUT/$name" "${COMMON[@]}" -max_total_time="$SECONDS_PER_TARGET" -jobs="$JOBS" \
+    "$OUT/$name" "${COMMON[@]}" "${bound[@]}" -jobs="$JOBS" \
         -workers="$JOBS" -dict="$dict" -artifact_prefix="$artifacts" "$work" "$seeds" \
         > "$OUT/$name.log" 2>&1 || status=$?
     if [ "$JOBS" -gt 1 ]; then cat fuzz-*.log >> "$OUT/$name.log" 2> /dev/null || true; rm -f fuzz-*.log; fi

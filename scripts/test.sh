@@ -15,4 +15,4 @@ cmake --preset debug-sanitize > /dev/null
 cmake --build --preset debug-sanitize -j "$(nproc)" --target grains grains_tests \
     fuzz_replay_sceneparser fuzz_replay_lammpsdata
 ctest --test-dir build/sanitize -j "$(nproc)" --output-on-failure -LE 'slow|lammps|regression'
-FUZZ_SECONDS=${FUZZ_SECONDS:-30} scripts/fuzz.sh
+FUZZ_RUNS=${FUZZ_RUNS:-100000} scripts/fuzz.sh

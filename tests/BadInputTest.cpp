@@ -104,15 +104,17 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"mergeOfMissingFile", "merge m.h5 none.h5", nullptr, nullptr, "none.h5"}),
     [](const auto& test) { return std::string(test.param.name); });
 
-// TOML's own rule, checked before toml++ sees the text (its 3.3 release misbehaves on
-// non-ASCII where whitespace may stand): comments and strings may hold any UTF-8.
-TEST(BadInputText, NonAsciiIsAcceptedInCommentsAndStringsOnly) {
+// Checked before toml++ sees the text (its 3.3 release reaches undefined behaviour on
+// malformed lines with non-ASCII characters): comments may hold any UTF-8, values not.
+TEST(BadInputText, NonAsciiIsAcceptedInCommentsOnly) {
     EXPECT_NO_THROW(
         parseSceneText("# \xc2\xb5 = k_t/k_n, caf\xc3\xa9\n[contact]\nmu = 0.3 # \xc2\xb5\n"
                        "[[protocol]]\nkind = \"relax\" # '\xc3\xa9'\n",
                        "ok.toml"));
-    for (const char* text : {"\xc2\xb5 = 1\n", "[contact]\nmu = 0.3\xef\xbb\x93\n",
-                             "s = \"\"\"\\\n  \xc2\xa7\"\"\"\n", "\"k\" = 1 \xc2\xa0\n"}) {
+    for (const char* text :
+         {"\xc2\xb5 = 1\n", "[contact]\nmu = 0.3\xef\xbb\x93\n", "s = \"\"\"\\\n  \xc2\xa7\"\"\"\n",
+          "\"k\" = 1 \xc2\xa0\n", "s = \"caf\xc3\xa9\"\n",
+          "s = \"\"\"\\\xc2\xa7\"\"\n\xc2\xa7\"\"\"\n"}) {
         try {
             parseSceneText(text, "bad.toml");
             ADD_FAILURE() << "accepted: " << text;

@@ -548,22 +548,27 @@ void resolveLammpsData(SceneConfig& c, const std::string& sourceName, const std:
     data = resolved.string();
 }
 
-// TOML allows non-ASCII characters only in comments and strings. toml++ 3.3 (Debian 12)
-// reaches undefined behaviour when it meets one where whitespace may stand (upstream
-// issues #190 and #295: a bare non-ASCII character, or one right after a line-ending
-// backslash in a """ string), so such text is refused here, before toml++ sees it.
-void checkNonAsciiPlacement(std::string_view t, const std::string& source) {
+// Checked before toml++ sees the text. TOML allows non-ASCII characters in comments and
+// strings, but toml++ 3.3 (Debian 12) reaches undefined behaviour (an unreachable point of
+// its unicode tables) on many malformed lines that hold one, in strings too (upstream
+// issues #190 and #295; found by tests/fuzz). grains therefore takes them in comments only;
+// scene values are ASCII. Control characters other than tab are refused, as TOML does.
+void checkCharacters(std::string_view t, const std::string& source) {
     enum class In { Toml, Comment, Basic, Literal, MultiBasic, MultiLiteral };
     In in = In::Toml;
     std::size_t line = 1, lineStart = 0;
-    auto refuse = [&](std::size_t at, const char* where) {
+    auto refuse = [&](std::size_t at, const std::string& what) {
         throw InputError(source + ":" + std::to_string(line) + ":" +
-                         std::to_string(at - lineStart + 1) + ": non-ASCII character " + where +
-                         " (TOML allows them only in comments and strings)");
+                         std::to_string(at - lineStart + 1) + ": " + what);
     };
     auto starts = [&](std::size_t at, std::string_view s) { return t.substr(at, s.size()) == s; };
     for (std::size_t i = 0; i < t.size(); ++i) {
         const char c = t[i];
+        const auto u = static_cast<unsigned char>(c);
+        if ((u < 0x20 && c != '\t' && c != '\n' && c != '\r') || u == 0x7f)
+            refuse(i, "control character " + std::to_string(u) + " (TOML allows none but tab)");
+        if (u >= 0x80 && in != In::Comment)
+            refuse(i, "non-ASCII character outside a comment (scene values are ASCII)");
         if (c == '\n') {
             ++line, lineStart = i + 1;
             if (in == In::Comment || in == In::Basic || in == In::Literal) in = In::Toml;
@@ -571,43 +576,26 @@ void checkNonAsciiPlacement(std::string_view t, const std::string& source) {
         }
         switch (in) {
             case In::Toml:
-                if (static_cast<unsigned char>(c) >= 0x80) refuse(i, "outside a string or comment");
                 if (c == '#') in = In::Comment;
                 if (c == '"') in = starts(i, "\"\"\"") ? (i += 2, In::MultiBasic) : In::Basic;
-                if (c == '\'') in = starts(i, "'''") ? (i += 2, In::MultiLiteral) : In::Literal;
+                if (c == '\'') in = starts(i, "\'\'\'") ? (i += 2, In::MultiLiteral) : In::Literal;
                 break;
             case In::Comment:
                 break;
             case In::Basic:
-                if (c == '\\')
-                    ++i;
-                else if (c == '"')
+            case In::MultiBasic:
+                if (c == '\\' && i + 1 < t.size() && t[i + 1] != '\n')
+                    ++i;  // an escape: the next character is not a quote (newlines are counted)
+                else if (in == In::Basic && c == '"')
                     in = In::Toml;
+                else if (in == In::MultiBasic && starts(i, "\"\"\""))
+                    in = In::Toml, i += 2;
                 break;
             case In::Literal:
                 if (c == '\'') in = In::Toml;
                 break;
-            case In::MultiBasic:
-                if (c == '\\') {
-                    std::size_t j = i + 1;
-                    while (j < t.size() && (t[j] == ' ' || t[j] == '\t' || t[j] == '\r')) ++j;
-                    if (j < t.size() && t[j] == '\n') {  // line-ending backslash
-                        while (j < t.size() && std::isspace(static_cast<unsigned char>(t[j]))) {
-                            if (t[j] == '\n') ++line, lineStart = j + 1;
-                            ++j;
-                        }
-                        if (j < t.size() && static_cast<unsigned char>(t[j]) >= 0x80)
-                            refuse(j, "right after a line-ending backslash");
-                        i = j - 1;
-                    } else {
-                        ++i;
-                    }
-                } else if (starts(i, "\"\"\"")) {
-                    in = In::Toml, i += 2;
-                }
-                break;
             case In::MultiLiteral:
-                if (starts(i, "'''")) in = In::Toml, i += 2;
+                if (starts(i, "\'\'\'")) in = In::Toml, i += 2;
                 break;
         }
     }
@@ -623,7 +611,7 @@ std::string oneLine(std::string_view s) {
 
 SceneConfig parseSceneText(const std::string& text, const std::string& sourceName) {
     const std::string source = sourceName.empty() ? "<built-in scene>" : sourceName;
-    checkNonAsciiPlacement(text, source);
+    checkCharacters(text, source);
     toml::table doc;
     try {
         doc = toml::parse(text, sourceName);

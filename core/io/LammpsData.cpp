@@ -390,6 +390,12 @@ LammpsData Parser::parse() {
     require("atom types");
     require("xlo xhi");
     require("ylo yhi");
+    // Every atom needs a line of its own: refuse a count the file cannot hold before
+    // allocating for it (a corrupt header must not ask for terabytes).
+    if (static_cast<std::uint64_t>(numAtoms_) > lines_.size())
+        fail(firstSection, "the header promises " + std::to_string(numAtoms_) +
+                               " atoms but the file has only " + std::to_string(lines_.size()) +
+                               " lines (truncated or corrupt?)");
     data_.atoms.resize(static_cast<std::size_t>(numAtoms_));
     atomLine_.assign(data_.atoms.size(), 0);
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -193,19 +194,26 @@ TEST_F(FaultsCli, PartsFolderWithoutManifestIsDebrisNotARun) {
 // the way: every finished sample stays intact and the last resume gives the same file
 // as an uninterrupted run.
 TEST_F(FaultsKill, RandomMomentsThenResumeGiveTheUninterruptedFile) {
+    const auto start = std::chrono::steady_clock::now();
     ASSERT_EQ(grains("run scene.toml --samples 4 --threads 2 --out straight.h5"), 0) << log();
+    const auto runMs = std::chrono::duration_cast<std::chrono::milliseconds>(
+                           std::chrono::steady_clock::now() - start)
+                           .count();
+    // Kill moments spread over an uninterrupted run's time, whatever the machine's speed.
     std::mt19937 rng(20261216);
-    std::uniform_int_distribution<int> delayMs(0, 4000);
+    std::uniform_int_distribution<long> delayMs(0, std::max(50L, static_cast<long>(runMs)));
     bool corrupted = false;
     int kills = 0;
-    for (int attempt = 0; attempt < 5 && !fs::exists(dir_ / "killed.h5"); ++attempt) {
+    for (int attempt = 0; attempt < 10 && kills < 5; ++attempt) {
+        // A run that finished before its kill is not a kill: start that one over.
+        fs::remove(dir_ / "killed.h5");
         const std::string flags = fs::exists(dir_ / "killed.h5.parts") ? " --resume" : "";
         const std::string cmd = "cd '" + dir_.string() + "' && (" + GRAINS_BINARY +
                                 " run scene.toml --samples 4 --threads 2 --out killed.h5 "
                                 "--no-progress" +
                                 flags + " > killed.log 2>&1 & echo $! > pid)";
         ASSERT_EQ(std::system(cmd.c_str()), 0);
-        const int delay = delayMs(rng);
+        const long delay = delayMs(rng);
         std::this_thread::sleep_for(std::chrono::milliseconds(delay));
         pid_t pid = 0;
         std::ifstream(dir_ / "pid") >> pid;
@@ -213,7 +221,7 @@ TEST_F(FaultsKill, RandomMomentsThenResumeGiveTheUninterruptedFile) {
         if (::kill(pid, SIGKILL) == 0) ++kills;
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
         const int parts = finishedParts("killed.h5");
-        std::printf("kill %d after %d ms: %d finished parts\n", attempt, delay, parts);
+        std::printf("kill %d after %ld ms: %d finished parts\n", attempt, delay, parts);
         if (parts > 0 && !corrupted) {
             // A part cut short (as by a crash inside its write) counts as unfinished.
             for (const auto& e : fs::directory_iterator(dir_ / "killed.h5.parts"))

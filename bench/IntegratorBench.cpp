@@ -1,8 +1,8 @@
 // The integrator passes (kernels/Integrator.cpp): kickDrift (half kick, drift, largest
 // displacement since the build) and sumForcesAndKick (per-particle sum of the pair forces
-// through the list and its transpose, global drag, second half kick), over the particle
-// blocks of Engine::step with OpenMP as the engine runs them. The time step alternates in
-// sign between iterations so that the state stays bounded however long the loop runs.
+// over the force chunks of the list, global drag, second half kick), over the particle
+// blocks and chunks of Engine::step with OpenMP as the engine runs them. The time step alternates
+// in sign between iterations so that the state stays bounded however long the loop runs.
 //
 // Counters: ns_per_particle (one pass / N); bytes_per_second counts the particle arrays
 // the pass streams (kickDrift only; sumForcesAndKick's pair traffic depends on the list).
@@ -86,8 +86,10 @@ void sumForcesBench(benchmark::State& state, std::int64_t n, int threads) {
     VerletList& l = s.list;
     const double dt = s.engine.settings().contact.dt;
     ForceSumArgs a{l.rowStart.data(),
-                   l.colStart.data(),
-                   l.colPair.data(),
+                   l.pairI.data(),
+                   l.pairJ.data(),
+                   l.inboundStart.data(),
+                   l.inboundPair.data(),
                    s.fx.data(),
                    s.fy.data(),
                    s.tq.data(),
@@ -102,20 +104,18 @@ void sumForcesBench(benchmark::State& state, std::int64_t n, int threads) {
                    p.fy.data(),
                    p.torque.data(),
                    p.size(),
+                   VerletList::forceChunkSize(p.size()),
                    dt,
                    s.engine.settings().dragRate,
                    true};
-    const std::size_t np = (p.size() + kParticleBlock - 1) / kParticleBlock;
-    const std::size_t count = p.size();
+    const std::size_t chunks = l.forceChunkCount();
     double sign = 1.0;
     LoopTimer timer;
     for (auto _ : state) {
         a.dt = sign * dt;
         sign = -sign;
 #pragma omp parallel for schedule(static) num_threads(threads)
-        for (std::size_t b = 0; b < np; ++b)
-            sumForcesAndKick<Rotation, GlobalDrag>(a, b * kParticleBlock,
-                                                   std::min(count, (b + 1) * kParticleBlock));
+        for (std::size_t c = 0; c < chunks; ++c) sumForcesAndKick<Rotation, GlobalDrag>(a, c);
         benchmark::ClobberMemory();
     }
     timer.stop();

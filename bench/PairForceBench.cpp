@@ -1,10 +1,15 @@
 // Pair forces (kernels/PairForceSimd.ipp, kernels/PairForceReference.cpp) on a compacted
 // packing: the scalar reference against the SIMD kernel, with and without friction, and
 // the cost of each effect added in turn. One iteration evaluates every listed pair once,
-// in the fixed blocks of Engine::computeForces, with the history updated.
+// in the fixed blocks of Engine::computeForces. The packing first runs kWarmSteps steps
+// of the biaxial test (histories built up, some contacts at the Coulomb cap); the timed
+// evaluations then leave the history as it is (updateHistory = false: the same work but
+// for the 3-flop projection of the projected history), so the state, the share of
+// sliding contacts and hence the cost are the same however many iterations run.
 //
 // Counters: ns_per_particle_step (time of one evaluation / N), ns_per_pair (/ listed
-// pairs), pairs_per_particle (half list, skin 0.3), contacts_per_particle (touching pairs / N).
+// pairs), pairs_per_particle (half list, skin 0.3), contacts_per_particle (touching pairs / N),
+// sliding_per_contact.
 #include <algorithm>
 #include <string>
 #include <vector>
@@ -21,6 +26,10 @@ void pairForces(benchmark::State& state, std::uint32_t bits, bool simd, std::int
     const Packing& pk = packing(n);
     // The engine sorts the store along cells and builds the list, as in a run.
     Engine engine(pk.particles, pk.box, settingsFor(bits, threads, simd));
+    constexpr std::int64_t kWarmSteps = 400;
+    engine.setAxisControl(0, AxisControl::stress(-0.01, 1.0, 1.0));
+    engine.setAxisControl(1, AxisControl::strainRate(-1e-5));
+    engine.step(kWarmSteps);
     const ParticleStore& p = engine.particles();
     VerletList list = engine.list();
     const std::size_t pairs = list.pairCount();
@@ -42,14 +51,14 @@ void pairForces(benchmark::State& state, std::uint32_t bits, bool simd, std::int
             const std::size_t begin = b * kPairBlock, end = std::min(pairs, begin + kPairBlock);
             blockSums[b] = PairBlockSums{};
             if (kernel)
-                kernel(cp, in, out, begin, end, true, blockSums[b]);
+                kernel(cp, in, out, begin, end, false, blockSums[b]);
             else
-                pairForcesReference(effects, cp, in, out, begin, end, true, blockSums[b]);
+                pairForcesReference(effects, cp, in, out, begin, end, false, blockSums[b]);
         }
         total = PairBlockSums{};
         for (const auto& s : blockSums) total += s;
     };
-    for (int w = 0; w < 5; ++w) evaluate();  // history filled in, caches warm
+    for (int w = 0; w < 2; ++w) evaluate();  // capped histories settled, caches warm
     LoopTimer timer;
     for (auto _ : state) {
         evaluate();
@@ -64,6 +73,7 @@ void pairForces(benchmark::State& state, std::uint32_t bits, bool simd, std::int
     state.counters["ns_per_pair"] = timer.nsPer(state, static_cast<double>(pairs));
     state.counters["pairs_per_particle"] = static_cast<double>(pairs) / static_cast<double>(n);
     state.counters["contacts_per_particle"] = total.contacts / static_cast<double>(n);
+    state.counters["sliding_per_contact"] = total.contacts > 0 ? total.sliding / total.contacts : 0;
     state.counters["N"] = static_cast<double>(n);
     state.counters["threads"] = threads;
 }

@@ -146,8 +146,10 @@ void Engine::computeForces(bool updateHistory, bool kick) {
 
     const std::size_t n = p_.size();
     const ForceSumArgs fa{list_.rowStart.data(),
-                          list_.colStart.data(),
-                          list_.colPair.data(),
+                          list_.pairI.data(),
+                          list_.pairJ.data(),
+                          list_.inboundStart.data(),
+                          list_.inboundPair.data(),
                           pairFx_.data(),
                           pairFy_.data(),
                           pairTq_.data(),
@@ -162,14 +164,14 @@ void Engine::computeForces(bool updateHistory, bool kick) {
                           p_.fy.data(),
                           p_.torque.data(),
                           n,
+                          VerletList::forceChunkSize(n),
                           cp.dt,
                           settings_.dragRate,
                           kick};
     const auto sumFn = kernels_.sumForcesAndKick;
-    const std::size_t np = blocksOf(n, kParticleBlock);
+    const std::size_t chunks = list_.forceChunkCount();
 #pragma omp parallel for schedule(static) num_threads(settings_.threads)
-    for (std::size_t b = 0; b < np; ++b)
-        sumFn(fa, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock));
+    for (std::size_t c = 0; c < chunks; ++c) sumFn(fa, c);
 }
 
 void Engine::step(std::int64_t count) {

@@ -41,7 +41,6 @@ void forEachParticleArray(Store& p, OnDouble&& onDouble, OnInt&& onInt) {
 template <class List, class OnInt>
 void forEachListIndexArray(List& l, OnInt&& onInt) {
     onInt("row_start", l.rowStart), onInt("pair_i", l.pairI), onInt("pair_j", l.pairJ);
-    onInt("col_start", l.colStart), onInt("col_pair", l.colPair);
 }
 
 // The settings a saved state is only valid under; the scene fixes them for a whole sample.
@@ -223,18 +222,18 @@ Engine EngineCheckpointAccess::restore(const Hdf5File& f, const std::string& g,
     l.usedCells_ = f.readInt64Attribute(g + "/list", "used_cells") != 0;
     const std::size_t pairs = l.pairI.size();
     const auto historyLength = [&](int k) { return components >= k ? pairs : 0; };
-    if (l.pairJ.size() != pairs || l.colPair.size() != pairs || l.rowStart.size() != n + 1 ||
-        l.colStart.size() != n + 1 || l.history0.size() != historyLength(1) ||
-        l.history1.size() != historyLength(2))
+    if (l.pairJ.size() != pairs || l.rowStart.size() != n + 1 ||
+        l.history0.size() != historyLength(1) || l.history1.size() != historyLength(2))
         throw InputError(where + ": Verlet list arrays of inconsistent lengths");
     const auto inRange = [](const AlignedVector<std::int32_t>& v, std::size_t end) {
         for (std::int32_t k : v)
             if (k < 0 || static_cast<std::size_t>(k) > end) return false;
         return true;
     };
-    if (!inRange(l.pairI, n - 1) || !inRange(l.pairJ, n - 1) || !inRange(l.colPair, pairs - 1) ||
-        !inRange(l.rowStart, pairs) || !inRange(l.colStart, pairs) || !inRange(e.p_.id, n - 1))
+    if (!inRange(l.pairI, n - 1) || !inRange(l.pairJ, n - 1) || !inRange(l.rowStart, pairs) ||
+        !inRange(e.p_.id, n - 1))
         throw InputError(where + ": Verlet list or particle ids out of range");
+    l.buildInbound(n);  // derived from the pairs, not saved
     e.pairFx_.resize(pairs);
     e.pairFy_.resize(pairs);
     e.pairTq_.resize(pairs);

@@ -1,6 +1,7 @@
 #include "core/VerletList.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <vector>
 
@@ -42,10 +43,10 @@ void VerletList::setHistoryComponents(int components) {
 
 void VerletList::build(const ParticleStore& p, const Box& box, double skin, int threads) {
     const std::size_t n = p.size();
-    // The transpose is rebuilt below: free it first, so that the peak of a build (old and
-    // new pairs with their history alive together) does not also hold it.
-    AlignedVector<std::int32_t>().swap(colPair);
-    AlignedVector<std::int32_t>().swap(colStart);
+    // The inbound pairs are rebuilt below: free them first, so that the peak of a build
+    // (old and new pairs with their history alive together) does not also hold them.
+    AlignedVector<std::int32_t>().swap(inboundPair);
+    AlignedVector<std::int32_t>().swap(inboundStart);
     double rmax = 0.0;
     for (std::size_t i = 0; i < n; ++i) rmax = std::max(rmax, p.radius[i]);
     usedCells_ = grid_.bin(p.x.data(), p.y.data(), n, box, 2.0 * rmax + skin);
@@ -110,7 +111,7 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     for (std::size_t i = 0; i < n; ++i)
         std::fill(pairI.begin() + rowStart[i], pairI.begin() + rowStart[i + 1],
                   static_cast<std::int32_t>(i));
-    buildTranspose(n);
+    buildInbound(n);
     ++builds_;
 }
 
@@ -139,15 +140,30 @@ void VerletList::mergeHistory(const AlignedVector<std::int32_t>& oldI,
     }
 }
 
-void VerletList::buildTranspose(std::size_t n) {
-    colStart.assign(n + 1, 0);
-    for (std::int32_t j : pairJ) ++colStart[static_cast<std::size_t>(j) + 1];
-    for (std::size_t i = 0; i < n; ++i) colStart[i + 1] += colStart[i];
-    colPair.resize(pairJ.size());
-    std::vector<std::int32_t> fill(colStart.begin(), colStart.end() - 1);
-    for (std::size_t k = 0; k < pairJ.size(); ++k)
-        colPair[static_cast<std::size_t>(fill[static_cast<std::size_t>(pairJ[k])]++)] =
-            static_cast<std::int32_t>(k);
+std::size_t VerletList::forceChunkSize(std::size_t n) {
+    const auto rows = static_cast<std::size_t>(std::ceil(std::sqrt(static_cast<double>(n))));
+    return std::max<std::size_t>(512, 8 * rows);
+}
+
+void VerletList::buildInbound(std::size_t n) {
+    const std::size_t size = forceChunkSize(n);
+    const std::size_t chunks = std::max<std::size_t>(1, (n + size - 1) / size);
+    inboundStart.assign(chunks + 1, 0);
+    const std::size_t pairs = pairJ.size();
+    for (std::size_t k = 0; k < pairs; ++k) {
+        const auto ci = static_cast<std::size_t>(pairI[k]) / size;
+        const auto cj = static_cast<std::size_t>(pairJ[k]) / size;
+        if (cj != ci) ++inboundStart[cj + 1];
+    }
+    for (std::size_t c = 0; c < chunks; ++c) inboundStart[c + 1] += inboundStart[c];
+    inboundPair.resize(static_cast<std::size_t>(inboundStart[chunks]));
+    std::vector<std::int32_t> fill(inboundStart.begin(), inboundStart.end() - 1);
+    for (std::size_t k = 0; k < pairs; ++k) {
+        const auto ci = static_cast<std::size_t>(pairI[k]) / size;
+        const auto cj = static_cast<std::size_t>(pairJ[k]) / size;
+        if (cj != ci)
+            inboundPair[static_cast<std::size_t>(fill[cj]++)] = static_cast<std::int32_t>(k);
+    }
 }
 
 void VerletList::relabel(std::span<const std::int32_t> order) {
@@ -184,7 +200,8 @@ void VerletList::relabel(std::span<const std::int32_t> order) {
     }
     history0.swap(h0);
     history1.swap(h1);
-    // rowStart/colStart are stale until the next build, which the engine does right away.
+    // rowStart and the inbound pairs are stale until the next build, which the engine does right
+    // away.
 }
 
 }  // namespace grains

@@ -3,9 +3,11 @@
 // slot per listed pair. Pairs are sorted by (i, j), so a rebuild carries the history over
 // by merging the old and the new sorted keys: O(pairs), never a search.
 //
-// The transpose (for each particle, the pairs where it is the second member, in pair
-// order) lets forces be summed per particle in a fixed order: bitwise the same result
-// for any thread count.
+// Forces are summed in fixed chunks of consecutive particles (forceChunkSize(), a function
+// of N only): chunk c owns its particles' sums and adds, in pair order, its own rows and
+// then the pairs of earlier chunks whose second member it owns (its inbound pairs). Each
+// sum is written by one chunk in one order: bitwise the same result for any thread count.
+// Particles are sorted along cell rows, so a chunk is a band and few pairs cross bands.
 #include <cstdint>
 #include <span>
 
@@ -32,13 +34,25 @@ class VerletList {
 
     std::size_t pairCount() const { return pairI.size(); }
     std::size_t particleCount() const { return rowStart.empty() ? 0 : rowStart.size() - 1; }
+    std::size_t forceChunkCount() const {
+        return inboundStart.empty() ? 0 : inboundStart.size() - 1;
+    }
+
+    // Chunk c holds particles [c S, min(n, (c + 1) S)). S grows with the band width
+    // sqrt(N) so that a chunk spans about 8 rows of particles (few inbound pairs), with a
+    // floor that keeps the per-chunk overhead small.
+    static std::size_t forceChunkSize(std::size_t n);
+
+    // Recomputes the inbound pairs from pairI/pairJ (after a build or a restore).
+    void buildInbound(std::size_t n);
     std::int64_t builds() const { return builds_; }
     bool usedCells() const { return usedCells_; }
 
     AlignedVector<std::int32_t> rowStart;  // pairs of row i: [rowStart[i], rowStart[i+1])
     AlignedVector<std::int32_t> pairI, pairJ;
-    AlignedVector<std::int32_t> colStart;  // pairs where j is second: colPair[colStart[j] ..]
-    AlignedVector<std::int32_t> colPair;
+    // Pairs k with pairJ[k] in chunk c and pairI[k] in an earlier one, ascending:
+    // inboundPair[inboundStart[c] .. inboundStart[c + 1]).
+    AlignedVector<std::int32_t> inboundStart, inboundPair;
     AlignedVector<double> history0, history1;
 
   private:
@@ -46,7 +60,6 @@ class VerletList {
     void mergeHistory(const AlignedVector<std::int32_t>& oldI,
                       const AlignedVector<std::int32_t>& oldJ, const AlignedVector<double>& oldH0,
                       const AlignedVector<double>& oldH1);
-    void buildTranspose(std::size_t n);
 
     CellGrid grid_;
     int historyComponents_ = 0;

@@ -9,7 +9,7 @@ namespace grains {
 using PairKernelFn = void (*)(const ContactParams&, const PairInputs&, const PairOutputs&,
                               std::size_t, std::size_t, bool, PairBlockSums&);
 using KickDriftFn = double (*)(const KickDriftArgs&, std::size_t, std::size_t);
-using ForceSumFn = void (*)(const ForceSumArgs&, std::size_t, std::size_t);
+using ForceSumFn = void (*)(const ForceSumArgs&, std::size_t);
 
 struct KernelSet {
     PairKernelFn pairForces;  // nullptr: use the scalar reference

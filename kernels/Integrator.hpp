@@ -22,19 +22,21 @@ template <bool Rotation>
 double kickDrift(const KickDriftArgs& a, std::size_t begin, std::size_t end);
 
 struct ForceSumArgs {
-    const std::int32_t *rowStart, *colStart, *colPair;
+    const std::int32_t *rowStart, *pairI, *pairJ, *inboundStart, *inboundPair;
     const double *pairFx, *pairFy, *pairTq;
     const double *radius, *mass, *invMass, *invInertia;
     double *vx, *vy, *omega;
     double *fx, *fy, *torque;
     std::size_t n;
+    std::size_t chunkSize;  // VerletList::forceChunkSize(n)
     double dt, dragRate;
     bool kick;  // false on the set-up evaluation: forces only
 };
 
-// Sums each particle's pair forces in list order (rows, then the transpose), adds the
-// global drag -m v rate and applies the second half kick.
+// For the particles of one force chunk (VerletList.hpp): sums their pair forces, the
+// chunk's own pairs in pair order and then its inbound pairs, adds the global drag
+// -m v rate and applies the second half kick. Chunks write disjoint particles.
 template <bool Rotation, bool GlobalDrag>
-void sumForcesAndKick(const ForceSumArgs& a, std::size_t begin, std::size_t end);
+void sumForcesAndKick(const ForceSumArgs& a, std::size_t chunk);
 
 }  // namespace grains

@@ -62,8 +62,8 @@ std::vector<PairKey> listedPairs(const VerletList& l) {
     return pairs;
 }
 
-// CSR rows, sorted pairs with i < j, and the transpose (pairs of each second member, in
-// pair order).
+// CSR rows, sorted pairs with i < j, and the inbound pairs of each force chunk (pairs
+// whose second member it owns and first member it does not, in pair order).
 void expectConsistentLayout(const VerletList& l, std::size_t n, const std::string& what) {
     ASSERT_EQ(l.particleCount(), n) << what;
     ASSERT_EQ(l.rowStart.size(), n + 1) << what;
@@ -79,16 +79,17 @@ void expectConsistentLayout(const VerletList& l, std::size_t n, const std::strin
                     << what;
             }
         }
-    ASSERT_EQ(l.colStart.size(), n + 1) << what;
-    ASSERT_EQ(l.colPair.size(), l.pairCount()) << what;
-    for (std::size_t j = 0; j < n; ++j) {
+    const std::size_t size = VerletList::forceChunkSize(n);
+    ASSERT_EQ(l.forceChunkCount(), (n + size - 1) / size) << what;
+    for (std::size_t c = 0; c < l.forceChunkCount(); ++c) {
         std::vector<std::int32_t> expected;
         for (std::size_t k = 0; k < l.pairCount(); ++k)
-            if (l.pairJ[k] == static_cast<std::int32_t>(j))
+            if (static_cast<std::size_t>(l.pairJ[k]) / size == c &&
+                static_cast<std::size_t>(l.pairI[k]) / size != c)
                 expected.push_back(static_cast<std::int32_t>(k));
-        const std::vector<std::int32_t> got(l.colPair.begin() + l.colStart[j],
-                                            l.colPair.begin() + l.colStart[j + 1]);
-        ASSERT_EQ(got, expected) << what << ": transpose of particle " << j;
+        const std::vector<std::int32_t> got(l.inboundPair.begin() + l.inboundStart[c],
+                                            l.inboundPair.begin() + l.inboundStart[c + 1]);
+        ASSERT_EQ(got, expected) << what << ": inbound pairs of force chunk " << c;
     }
 }
 

@@ -107,7 +107,10 @@ void sumForcesBench(benchmark::State& state, std::int64_t n, int threads) {
                    VerletList::forceChunkSize(p.size()),
                    dt,
                    s.engine.settings().dragRate,
-                   true};
+                   true,
+                   nullptr};
+    std::vector<double> kinetic(2 * l.forceChunkCount());
+    a.kinetic = kinetic.data();
     const std::size_t chunks = l.forceChunkCount();
     double sign = 1.0;
     LoopTimer timer;

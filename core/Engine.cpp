@@ -11,6 +11,10 @@ namespace grains {
 
 namespace {
 constexpr std::size_t kParticleBlock = 4096;  // fixed blocks: thread-count-independent sums
+// Work shares of the elementwise passes (kick-drift, box scaling). Their only reduction is
+// a max, exact in any order, so the size only balances threads: 4096-particle blocks
+// split N = 6,400 as 64:36.
+constexpr std::size_t kDriftBlock = 512;
 
 std::size_t blocksOf(std::size_t n, std::size_t block) {
     return (n + block - 1) / block;
@@ -145,6 +149,8 @@ void Engine::computeForces(bool updateHistory, bool kick) {
     for (const auto& s : blockSums_) sums_ += s;
 
     const std::size_t n = p_.size();
+    const std::size_t chunks = list_.forceChunkCount();
+    chunkKinetic_.assign(2 * chunks, 0.0);
     const ForceSumArgs fa{list_.rowStart.data(),
                           list_.pairI.data(),
                           list_.pairJ.data(),
@@ -167,16 +173,16 @@ void Engine::computeForces(bool updateHistory, bool kick) {
                           VerletList::forceChunkSize(n),
                           cp.dt,
                           settings_.dragRate,
-                          kick};
+                          kick,
+                          chunkKinetic_.data()};
     const auto sumFn = kernels_.sumForcesAndKick;
-    const std::size_t chunks = list_.forceChunkCount();
 #pragma omp parallel for schedule(static) num_threads(settings_.threads)
     for (std::size_t c = 0; c < chunks; ++c) sumFn(fa, c);
 }
 
 void Engine::step(std::int64_t count) {
     const std::size_t n = p_.size();
-    const std::size_t np = blocksOf(n, kParticleBlock);
+    const std::size_t np = blocksOf(n, kDriftBlock);
     const double listRange = 2.0 * rmax_ + settings_.skin;
     for (std::int64_t s = 0; s < count; ++s) {
         const KickDriftArgs ka{p_.x.data(),
@@ -197,8 +203,8 @@ void Engine::step(std::int64_t count) {
         double maxDisp2 = 0.0;
 #pragma omp parallel for schedule(static) num_threads(settings_.threads) reduction(max : maxDisp2)
         for (std::size_t b = 0; b < np; ++b)
-            maxDisp2 = std::max(maxDisp2,
-                                kd(ka, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock)));
+            maxDisp2 =
+                std::max(maxDisp2, kd(ka, b * kDriftBlock, std::min(n, (b + 1) * kDriftBlock)));
         // Positions and build positions move together under the box map, so the
         // displacement is the non-affine part; the affine change of a listed separation
         // is bounded by the box strain since the build times the list range.
@@ -212,22 +218,28 @@ void Engine::step(std::int64_t count) {
     }
 }
 
-void Engine::scaleAxis(int axis, double factor) {
-    double* pos = axis == 0 ? p_.x.data() : p_.y.data();
-    double* build = axis == 0 ? p_.xBuild.data() : p_.yBuild.data();
-    const std::size_t n = p_.size();
-    for (std::size_t i = 0; i < n; ++i) {
-        pos[i] *= factor;
-        build[i] *= factor;
-    }
-    (axis == 0 ? box_.lx : box_.ly) *= factor;
+void Engine::scaleAxes(double fx, double fy) {
+    double *const x = p_.x.data(), *const y = p_.y.data();
+    double *const xb = p_.xBuild.data(), *const yb = p_.yBuild.data();
+    const std::size_t n = p_.size(), blocks = blocksOf(n, kDriftBlock);
+    // One parallel pass for both axes: run serially it was 9% of a two-thread step at
+    // N = 6,400 with the other thread waiting. Elementwise, so exact for any split.
+#pragma omp parallel for schedule(static) num_threads(settings_.threads)
+    for (std::size_t b = 0; b < blocks; ++b)
+        for (std::size_t i = b * kDriftBlock; i < std::min(n, (b + 1) * kDriftBlock); ++i) {
+            x[i] *= fx;
+            xb[i] *= fx;
+            y[i] *= fy;
+            yb[i] *= fy;
+        }
+    box_.lx *= fx;
+    box_.ly *= fy;
 }
 
-double Engine::kineticStress(int a, int b) const {
-    const double* va = a == 0 ? p_.vx.data() : p_.vy.data();
-    const double* vb = b == 0 ? p_.vx.data() : p_.vy.data();
-    double sum = 0.0;
-    for (std::size_t i = 0; i < p_.size(); ++i) sum += p_.mass[i] * va[i] * vb[i];
+double Engine::kineticNormalStress(int axis) const {
+    double sum = 0.0;  // chunk partial sums of the force pass, in chunk order
+    for (std::size_t c = 0; 2 * c < chunkKinetic_.size(); ++c)
+        sum += chunkKinetic_[2 * c + static_cast<std::size_t>(axis)];
     return -sum / box_.area();
 }
 
@@ -243,7 +255,7 @@ void Engine::applyBoxControls() {
             factors[axis] = target / length;
         } else if (c.mode == AxisMode::Stress) {
             double sigma = stress[axis];
-            if (settings_.kineticInBarostat) sigma += kineticStress(axis, axis);
+            if (settings_.kineticInBarostat) sigma += kineticNormalStress(axis);
             const double target = c.targetAt(time_);
             const double arg = 1.0 - settings_.contact.dt / c.period * (sigma - target) / c.modulus;
             if (!(arg > 0.0))
@@ -255,12 +267,12 @@ void Engine::applyBoxControls() {
             factors[axis] = std::cbrt(arg);
         }
     }
+    if (factors[0] == 1.0 && factors[1] == 1.0) return;
+    scaleAxes(factors[0], factors[1]);
+    // A prescribed length is set exactly, so it never drifts by round-off.
     for (int axis = 0; axis < 2; ++axis) {
-        if (factors[axis] == 1.0) continue;
-        scaleAxis(axis, factors[axis]);
-        // A prescribed length is set exactly, so it never drifts by round-off.
         const AxisControl& c = controls_[static_cast<std::size_t>(axis)];
-        if (c.mode == AxisMode::StrainRate)
+        if (c.mode == AxisMode::StrainRate && factors[axis] != 1.0)
             (axis == 0 ? box_.lx : box_.ly) =
                 c.referenceLength * (1.0 + c.rate * (time_ - c.referenceTime));
     }

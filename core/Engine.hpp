@@ -76,8 +76,8 @@ class Engine {
     void rebuildList();
     void computeForces(bool updateHistory, bool kick);
     void applyBoxControls();
-    void scaleAxis(int axis, double factor);
-    double kineticStress(int a, int b) const;
+    void scaleAxes(double fx, double fy);
+    double kineticNormalStress(int axis) const;  // from the last force pass
 
     ParticleStore p_;
     Box box_;
@@ -87,6 +87,7 @@ class Engine {
     CellGrid sortGrid_;
     AlignedVector<double> pairFx_, pairFy_, pairTq_;
     std::vector<PairBlockSums> blockSums_;
+    std::vector<double> chunkKinetic_;  // per force chunk: sum m vx^2, sum m vy^2
     PairBlockSums sums_;
     std::array<AxisControl, 2> controls_{};
     Box boxAtBuild_;

@@ -72,6 +72,7 @@ void sumForcesAndKick(const ForceSumArgs& a, std::size_t chunk) {
     const double *const radius = a.radius, *const mass = a.mass, *const invMass = a.invMass,
                         *const invInertia = a.invInertia;
     double *const vx = a.vx, *const vy = a.vy, *const omega = a.omega;
+    double kxx = 0.0, kyy = 0.0;
     for (std::size_t i = begin; i < end; ++i) {
         double f0 = fx[i], f1 = fy[i];
         if constexpr (GlobalDrag) {
@@ -89,7 +90,11 @@ void sumForcesAndKick(const ForceSumArgs& a, std::size_t chunk) {
             vx[i] += half * f0 * invMass[i];
             vy[i] += half * f1 * invMass[i];
         }
+        kxx += mass[i] * vx[i] * vx[i];
+        kyy += mass[i] * vy[i] * vy[i];
     }
+    a.kinetic[2 * chunk] = kxx;
+    a.kinetic[2 * chunk + 1] = kyy;
 }
 
 template double kickDrift<false>(const KickDriftArgs&, std::size_t, std::size_t);

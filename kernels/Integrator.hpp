@@ -30,12 +30,14 @@ struct ForceSumArgs {
     std::size_t n;
     std::size_t chunkSize;  // VerletList::forceChunkSize(n)
     double dt, dragRate;
-    bool kick;  // false on the set-up evaluation: forces only
+    bool kick;        // false on the set-up evaluation: forces only
+    double* kinetic;  // out, 2 per chunk: sum m vx^2 and m vy^2 after the kick (barostat)
 };
 
 // For the particles of one force chunk (VerletList.hpp): sums their pair forces, the
 // chunk's own pairs in pair order and then its inbound pairs, adds the global drag
-// -m v rate and applies the second half kick. Chunks write disjoint particles.
+// -m v rate, applies the second half kick and sums the chunk's kinetic normal stresses.
+// Chunks write disjoint particles.
 template <bool Rotation, bool GlobalDrag>
 void sumForcesAndKick(const ForceSumArgs& a, std::size_t chunk);
 

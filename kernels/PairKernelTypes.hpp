@@ -43,6 +43,8 @@ struct PairBlockSums {
     }
 };
 
-inline constexpr std::size_t kPairBlock = 2048;  // a multiple of every SIMD width
+// A multiple of every SIMD width, and small enough that two threads get equal shares of
+// a 6,400-disk list (17,500 pairs: 2,048-pair blocks split it 5:4).
+inline constexpr std::size_t kPairBlock = 512;
 
 }  // namespace grains

@@ -25,7 +25,9 @@ struct RunResult {
 
 // 1600 frictional disks placed at random at packing fraction 0.9 (above jamming, so the
 // contacts persist), with random velocities and spins, light pair and global drag, and
-// the seed's contact parameters (dt = 0.05); 500 steps.
+// the seed's contact parameters (dt = 0.05); 500 steps under the biaxial test's box
+// controls (Berendsen on x with the kinetic stress, strain rate on y), so that the
+// barostat's reductions and the box remap run threaded too.
 
 RunResult run(std::uint32_t effects, int threads, std::int64_t sortEvery,
               std::int64_t steps = kSteps) {
@@ -36,7 +38,10 @@ RunResult run(std::uint32_t effects, int threads, std::int64_t sortEvery,
     s.dragRate = 0.1;
     s.threads = threads;
     s.sortEvery = sortEvery;
+    s.kineticInBarostat = true;
     Engine engine(std::move(scene.particles), scene.box, s);
+    engine.setAxisControl(0, AxisControl::stress(-0.01, 200.0, 1.0));  // slow: stays dense
+    engine.setAxisControl(1, AxisControl::strainRate(-1e-4));
     engine.step(steps);
     return RunResult{engine.particles(), engine.list(), engine.observe(), engine.listBuilds()};
 }

@@ -32,7 +32,8 @@ struct Setup {
         fx.resize(pairs), fy.resize(pairs), tq.resize(pairs);
         const PairInputs in{list.pairI.data(), list.pairJ.data(), pairs,           p.x.data(),
                             p.y.data(),        p.vx.data(),       p.vy.data(),     p.omega.data(),
-                            p.radius.data(),   p.mass.data(),     engine.box().lx, engine.box().ly};
+                            p.radius.data(),   p.mass.data(),     engine.box().lx, engine.box().ly,
+                            p.size()};
         const PairOutputs out{fx.data(), fy.data(), tq.data(), list.history0.data(),
                               list.history1.data()};
         PairBlockSums sums;

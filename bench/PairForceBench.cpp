@@ -38,7 +38,8 @@ void pairForces(benchmark::State& state, std::uint32_t bits, bool simd, std::int
     const EffectSet effects{bits};
     const PairInputs in{list.pairI.data(), list.pairJ.data(), pairs,           p.x.data(),
                         p.y.data(),        p.vx.data(),       p.vy.data(),     p.omega.data(),
-                        p.radius.data(),   p.mass.data(),     engine.box().lx, engine.box().ly};
+                        p.radius.data(),   p.mass.data(),     engine.box().lx, engine.box().ly,
+                        p.size()};
     const PairOutputs out{fx.data(), fy.data(), tq.data(), list.history0.data(),
                           list.history1.data()};
     const PairKernelFn kernel = simd ? kernelsFor(effects, true).pairForces : nullptr;

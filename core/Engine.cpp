@@ -129,7 +129,8 @@ void Engine::computeForces(bool updateHistory, bool kick) {
     }
     const PairInputs in{list_.pairI.data(), list_.pairJ.data(), pairs,        p_.x.data(),
                         p_.y.data(),        p_.vx.data(),       p_.vy.data(), p_.omega.data(),
-                        p_.radius.data(),   p_.mass.data(),     box_.lx,      box_.ly};
+                        p_.radius.data(),   p_.mass.data(),     box_.lx,      box_.ly,
+                        p_.size()};
     const PairOutputs out{pairFx_.data(), pairFy_.data(), pairTq_.data(), list_.history0.data(),
                           list_.history1.data()};
     const std::size_t nb = blocksOf(pairs, kPairBlock);

@@ -33,6 +33,38 @@ inline Batch gather(const double* base, const std::int32_t* idx) {
 #endif
 }
 
+// The first members of a block of W pairs: pairs are sorted by first member and most
+// particles have a listed pair, so the W first members usually lie within W consecutive
+// slots [base, base + W). Then each field is one contiguous load and a lane permutation
+// instead of a gather (8 loads). Otherwise, and without AVX-512, a gather. Same values.
+struct FirstMembers {
+    const std::int32_t* idx;
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+    std::int32_t base = 0;
+    bool window = false;
+    __m512i lanes{};
+    FirstMembers(const std::int32_t* ii, std::size_t particles) : idx(ii) {
+        base = ii[0];
+        // Every lane in [base, base + W), checked lane by lane: a caller's list need not
+        // be sorted.
+        const __m256i offset = _mm256_sub_epi32(
+            _mm256_load_si256(reinterpret_cast<const __m256i*>(ii)), _mm256_set1_epi32(base));
+        window = _mm256_cmplt_epu32_mask(offset, _mm256_set1_epi32(static_cast<int>(W))) == 0xFF &&
+                 static_cast<std::size_t>(base) + W <= particles;
+        if (window) lanes = _mm512_cvtepi32_epi64(offset);
+    }
+    Batch load(const double* field) const {
+        if (window) return Batch(_mm512_permutexvar_pd(lanes, _mm512_loadu_pd(field + base)));
+        return gather(field, idx);
+    }
+#else
+    FirstMembers(const std::int32_t* ii, std::size_t) : idx(ii) {}
+    Batch load(const double* field) const {
+        return gather(field, idx);
+    }
+#endif
+};
+
 // Loads W consecutive pair values; lanes past `valid` repeat the last valid one.
 inline Batch loadPairs(const double* p, std::size_t k, std::size_t valid) {
     if (valid == W) return Batch::load_unaligned(p + k);
@@ -70,7 +102,8 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
     Batch sWxx(0.0), sWyy(0.0), sWxy(0.0), sOverlap(0.0), sContacts(0.0), sSliding(0.0);
     alignas(64) std::int32_t ii[W], jj[W];
 
-    // Cost per pair: 12 gathers (8 without velocities), ~60 flops with friction, 5 stores.
+    // Cost per pair: 6 gathers and 6 window loads (4 and 4 without velocities), ~60 flops with
+    // friction, 5 stores.
     for (std::size_t k = begin; k < end; k += W) {
         const std::size_t valid = std::min(W, end - k);
         if (valid == W) {  // full blocks gather straight from the list
@@ -82,9 +115,10 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
                 jj[l] = in.pairJ[k + std::min(l, valid - 1)];
             }
         }
-        const Batch xi = simd::gather(in.x, ii), xj = simd::gather(in.x, jj);
-        const Batch yi = simd::gather(in.y, ii), yj = simd::gather(in.y, jj);
-        const Batch ri = simd::gather(in.radius, ii), rj = simd::gather(in.radius, jj);
+        const simd::FirstMembers first(ii, in.particles);
+        const Batch xi = first.load(in.x), xj = simd::gather(in.x, jj);
+        const Batch yi = first.load(in.y), yj = simd::gather(in.y, jj);
+        const Batch ri = first.load(in.radius), rj = simd::gather(in.radius, jj);
         Batch dx = xi - xj, dy = yi - yj;
         dx = dx - lx * xsimd::nearbyint(dx * invLx);
         dy = dy - ly * xsimd::nearbyint(dy * invLy);
@@ -101,16 +135,16 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
         auto slides = touch && (zero > one);  // all false
         constexpr bool kVelocities = E.has(kNormalDrag) || E.tangential();
         if constexpr (kVelocities) {
-            const Batch vrx = simd::gather(in.vx, ii) - simd::gather(in.vx, jj);
-            const Batch vry = simd::gather(in.vy, ii) - simd::gather(in.vy, jj);
+            const Batch vrx = first.load(in.vx) - simd::gather(in.vx, jj);
+            const Batch vry = first.load(in.vy) - simd::gather(in.vy, jj);
             const Batch vn = vrx * enx + vry * eny;
-            const Batch mi = simd::gather(in.mass, ii), mj = simd::gather(in.mass, jj);
+            const Batch mi = first.load(in.mass), mj = simd::gather(in.mass, jj);
             const Batch meff = mi * mj / (mi + mj);
             if constexpr (E.has(kNormalDrag)) fn = fn - meff * gn * vn;
             if constexpr (E.tangential()) {
                 Batch wsum(0.0);
                 if constexpr (E.has(kRotation))
-                    wsum = ri * simd::gather(in.omega, ii) + rj * simd::gather(in.omega, jj);
+                    wsum = ri * first.load(in.omega) + rj * simd::gather(in.omega, jj);
                 const Batch vtx = vrx - vn * enx + eny * wsum;
                 const Batch vty = vry - vn * eny - enx * wsum;
                 Batch dragx(0.0), dragy(0.0);

@@ -16,6 +16,10 @@ struct PairInputs {
     std::size_t count;
     const double *x, *y, *vx, *vy, *omega, *radius, *mass;
     double lx, ly;
+    // Length of the particle arrays. The SIMD kernel loads the first members of a block of
+    // pairs as one contiguous window when they are close (the list is sorted by first
+    // member), which needs the window in range; 0 leaves it to gathers.
+    std::size_t particles = 0;
 };
 
 struct PairOutputs {

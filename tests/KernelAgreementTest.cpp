@@ -58,7 +58,8 @@ struct PairScene {
     PairInputs inputs(std::size_t count) const {
         return PairInputs{pairI.data(),    pairJ.data(),  count,       p.x.data(),
                           p.y.data(),      p.vx.data(),   p.vy.data(), p.omega.data(),
-                          p.radius.data(), p.mass.data(), box.lx,      box.ly};
+                          p.radius.data(), p.mass.data(), box.lx,      box.ly,
+                          p.size()};
     }
     std::size_t pairs() const { return pairI.size(); }
 };

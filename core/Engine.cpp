@@ -199,7 +199,10 @@ void Engine::step(std::int64_t count) {
                                p_.xBuild.data(),
                                p_.yBuild.data(),
                                n,
-                               settings_.contact.dt};
+                               settings_.contact.dt,
+                               pendingScale_[0],
+                               pendingScale_[1]};
+        pendingScale_ = {1.0, 1.0};
         const auto kd = kernels_.kickDrift;
         double maxDisp2 = 0.0;
 #pragma omp parallel for schedule(static) num_threads(settings_.threads) reduction(max : maxDisp2)
@@ -217,14 +220,19 @@ void Engine::step(std::int64_t count) {
         time_ += settings_.contact.dt;
         applyBoxControls();
     }
+    // Outside step() positions are always those of the box.
+    if (pendingScale_[0] != 1.0 || pendingScale_[1] != 1.0) {
+        scalePositions(pendingScale_[0], pendingScale_[1]);
+        pendingScale_ = {1.0, 1.0};
+    }
 }
 
-void Engine::scaleAxes(double fx, double fy) {
+void Engine::scalePositions(double fx, double fy) {
     double *const x = p_.x.data(), *const y = p_.y.data();
     double *const xb = p_.xBuild.data(), *const yb = p_.yBuild.data();
     const std::size_t n = p_.size(), blocks = blocksOf(n, kDriftBlock);
-    // One parallel pass for both axes: run serially it was 9% of a two-thread step at
-    // N = 6,400 with the other thread waiting. Elementwise, so exact for any split.
+    // Both axes in one parallel pass, elementwise (exact for any split) and the same
+    // products as kickDrift's deferred remap.
 #pragma omp parallel for schedule(static) num_threads(settings_.threads)
     for (std::size_t b = 0; b < blocks; ++b)
         for (std::size_t i = b * kDriftBlock; i < std::min(n, (b + 1) * kDriftBlock); ++i) {
@@ -233,8 +241,6 @@ void Engine::scaleAxes(double fx, double fy) {
             y[i] *= fy;
             yb[i] *= fy;
         }
-    box_.lx *= fx;
-    box_.ly *= fy;
 }
 
 double Engine::kineticNormalStress(int axis) const {
@@ -269,7 +275,11 @@ void Engine::applyBoxControls() {
         }
     }
     if (factors[0] == 1.0 && factors[1] == 1.0) return;
-    scaleAxes(factors[0], factors[1]);
+    // The box changes now, its particles in the next kick-drift (or at the end of step()):
+    // one pass over the positions fewer per step. Nothing reads them in between.
+    box_.lx *= factors[0];
+    box_.ly *= factors[1];
+    pendingScale_ = {factors[0], factors[1]};
     // A prescribed length is set exactly, so it never drifts by round-off.
     for (int axis = 0; axis < 2; ++axis) {
         const AxisControl& c = controls_[static_cast<std::size_t>(axis)];

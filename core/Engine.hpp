@@ -76,7 +76,7 @@ class Engine {
     void rebuildList();
     void computeForces(bool updateHistory, bool kick);
     void applyBoxControls();
-    void scaleAxes(double fx, double fy);
+    void scalePositions(double fx, double fy);
     double kineticNormalStress(int axis) const;  // from the last force pass
 
     ParticleStore p_;
@@ -87,7 +87,8 @@ class Engine {
     CellGrid sortGrid_;
     AlignedVector<double> pairFx_, pairFy_, pairTq_;
     std::vector<PairBlockSums> blockSums_;
-    std::vector<double> chunkKinetic_;  // per force chunk: sum m vx^2, sum m vy^2
+    std::array<double, 2> pendingScale_{1.0, 1.0};  // remap owed by the next kick-drift
+    std::vector<double> chunkKinetic_;              // per force chunk: sum m vx^2, sum m vy^2
     PairBlockSums sums_;
     std::array<AxisControl, 2> controls_{};
     Box boxAtBuild_;

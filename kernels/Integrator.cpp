@@ -1,27 +1,54 @@
 #include "kernels/Integrator.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace grains {
 
-template <bool Rotation>
-double kickDrift(const KickDriftArgs& a, std::size_t begin, std::size_t end) {
-    const double half = 0.5 * a.dt;
+namespace {
+
+// x + dt v with one rounding where the machine has FMA, as the compiler contracts it, but
+// written out: the remapped x * scale before it must stay a rounded product of its own.
+inline double drift(double x, double dt, double v) {
+#if defined(__FMA__)
+    return std::fma(dt, v, x);
+#else
+    return x + dt * v;
+#endif
+}
+
+template <bool Rotation, bool Remap>
+double kickDriftLoop(const KickDriftArgs& a, std::size_t begin, std::size_t end) {
+    const double half = 0.5 * a.dt, sx = a.scaleX, sy = a.scaleY;
     double maxDisp2 = 0.0;
-    // Cost per particle: 9 loads, 6 stores, ~14 flops.
+    // Cost per particle: 9 loads, 6 stores (8 with the remap), ~14 flops.
     for (std::size_t i = begin; i < end; ++i) {
+        double x0 = a.x[i], y0 = a.y[i], xb = a.xBuild[i], yb = a.yBuild[i];
+        if constexpr (Remap) {
+            x0 *= sx, y0 *= sy, xb *= sx, yb *= sy;
+            a.xBuild[i] = xb;
+            a.yBuild[i] = yb;
+        }
         const double vx = a.vx[i] + half * a.fx[i] * a.invMass[i];
         const double vy = a.vy[i] + half * a.fy[i] * a.invMass[i];
         a.vx[i] = vx;
         a.vy[i] = vy;
-        const double x = a.x[i] + a.dt * vx, y = a.y[i] + a.dt * vy;
+        const double x = drift(x0, a.dt, vx), y = drift(y0, a.dt, vy);
         a.x[i] = x;
         a.y[i] = y;
         if constexpr (Rotation) a.omega[i] += half * a.torque[i] * a.invInertia[i];
-        const double ddx = x - a.xBuild[i], ddy = y - a.yBuild[i];
+        const double ddx = x - xb, ddy = y - yb;
         maxDisp2 = std::max(maxDisp2, ddx * ddx + ddy * ddy);
     }
     return maxDisp2;
+}
+
+}  // namespace
+
+template <bool Rotation>
+double kickDrift(const KickDriftArgs& a, std::size_t begin, std::size_t end) {
+    if (a.scaleX != 1.0 || a.scaleY != 1.0) return kickDriftLoop<Rotation, true>(a, begin, end);
+    return kickDriftLoop<Rotation, false>(a, begin, end);
 }
 
 template <bool Rotation, bool GlobalDrag>

@@ -11,13 +11,15 @@ namespace grains {
 struct KickDriftArgs {
     double *x, *y, *vx, *vy, *omega;
     const double *fx, *fy, *torque, *invMass, *invInertia;
-    const double *xBuild, *yBuild;
+    double *xBuild, *yBuild;
     std::size_t n;
     double dt;
+    double scaleX = 1.0, scaleY = 1.0;  // the box map of the previous step, not yet applied
 };
 
-// v += dt/2 f/m; x += dt v; omega += dt/2 tau/I. Returns the largest squared
-// displacement since the last list build.
+// x *= scale, x_build *= scale (the affine remap, deferred to this pass to save one over
+// the arrays); v += dt/2 f/m; x += dt v; omega += dt/2 tau/I. Returns the largest squared
+// displacement since the last list build. The remap gives the same bits here as alone.
 template <bool Rotation>
 double kickDrift(const KickDriftArgs& a, std::size_t begin, std::size_t end);
 

@@ -2,45 +2,90 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
+#include <xsimd/xsimd.hpp>
 
 namespace grains {
 
 namespace {
 
-// x + dt v with one rounding where the machine has FMA, as the compiler contracts it, but
-// written out: the remapped x * scale before it must stay a rounded product of its own.
-inline double drift(double x, double dt, double v) {
+// The per-particle passes are written once over T = double (the tail) and T = a SIMD
+// batch (the body), with the FMAs spelled out, so both give the same bits and the bits do
+// not depend on how the compiler contracts a * b + c.
+using Batch = xsimd::batch<double>;
+constexpr std::size_t W = Batch::size;
+
+template <class T>
+T loadAt(const double* p) {
+    if constexpr (std::is_same_v<T, double>)
+        return *p;
+    else
+        return T::load_unaligned(p);
+}
+template <class T>
+void storeAt(double* p, const T& v) {
+    if constexpr (std::is_same_v<T, double>)
+        *p = v;
+    else
+        v.store_unaligned(p);
+}
+template <class T>
+T mulAdd(const T& a, const T& b, const T& c) {  // a b + c
 #if defined(__FMA__)
-    return std::fma(dt, v, x);
+    if constexpr (std::is_same_v<T, double>)
+        return std::fma(a, b, c);
+    else
+        return xsimd::fma(a, b, c);
 #else
-    return x + dt * v;
+    return a * b + c;
 #endif
+}
+// Runs body<T>(i) over [begin, end): batches of W, then the remainder one by one.
+template <class Body>
+void forEachParticle(std::size_t begin, std::size_t end, Body&& body) {
+    std::size_t i = begin;
+    for (; i + W <= end; i += W) body.template operator()<Batch>(i);
+    for (; i < end; ++i) body.template operator()<double>(i);
 }
 
 template <bool Rotation, bool Remap>
 double kickDriftLoop(const KickDriftArgs& a, std::size_t begin, std::size_t end) {
-    const double half = 0.5 * a.dt, sx = a.scaleX, sy = a.scaleY;
-    double maxDisp2 = 0.0;
+    Batch maxBatch(0.0);
+    double maxTail = 0.0;
     // Cost per particle: 9 loads, 6 stores (8 with the remap), ~14 flops.
-    for (std::size_t i = begin; i < end; ++i) {
-        double x0 = a.x[i], y0 = a.y[i], xb = a.xBuild[i], yb = a.yBuild[i];
-        if constexpr (Remap) {
-            x0 *= sx, y0 *= sy, xb *= sx, yb *= sy;
-            a.xBuild[i] = xb;
-            a.yBuild[i] = yb;
+    forEachParticle(begin, end, [&]<class T>(std::size_t i) {
+        const T half(0.5 * a.dt), dt(a.dt);
+        T x0 = loadAt<T>(a.x + i), y0 = loadAt<T>(a.y + i);
+        T xb = loadAt<T>(a.xBuild + i), yb = loadAt<T>(a.yBuild + i);
+        if constexpr (Remap) {  // the box map owed by the previous step
+            x0 = x0 * T(a.scaleX), xb = xb * T(a.scaleX);
+            y0 = y0 * T(a.scaleY), yb = yb * T(a.scaleY);
+            storeAt(a.xBuild + i, xb);
+            storeAt(a.yBuild + i, yb);
         }
-        const double vx = a.vx[i] + half * a.fx[i] * a.invMass[i];
-        const double vy = a.vy[i] + half * a.fy[i] * a.invMass[i];
-        a.vx[i] = vx;
-        a.vy[i] = vy;
-        const double x = drift(x0, a.dt, vx), y = drift(y0, a.dt, vy);
-        a.x[i] = x;
-        a.y[i] = y;
-        if constexpr (Rotation) a.omega[i] += half * a.torque[i] * a.invInertia[i];
-        const double ddx = x - xb, ddy = y - yb;
-        maxDisp2 = std::max(maxDisp2, ddx * ddx + ddy * ddy);
-    }
-    return maxDisp2;
+        const T vx =
+            mulAdd(half * loadAt<T>(a.fx + i), loadAt<T>(a.invMass + i), loadAt<T>(a.vx + i));
+        const T vy =
+            mulAdd(half * loadAt<T>(a.fy + i), loadAt<T>(a.invMass + i), loadAt<T>(a.vy + i));
+        storeAt(a.vx + i, vx);
+        storeAt(a.vy + i, vy);
+        const T x = mulAdd(dt, vx, x0), y = mulAdd(dt, vy, y0);
+        storeAt(a.x + i, x);
+        storeAt(a.y + i, y);
+        if constexpr (Rotation)
+            storeAt(a.omega + i, mulAdd(half * loadAt<T>(a.torque + i), loadAt<T>(a.invInertia + i),
+                                        loadAt<T>(a.omega + i)));
+        const T ddx = x - xb, ddy = y - yb;
+        const T d2 = mulAdd(ddx, ddx, ddy * ddy);
+        if constexpr (std::is_same_v<T, double>)
+            maxTail = std::max(maxTail, d2);
+        else  // std::max's choice lane by lane (a NaN does not win)
+            maxBatch = xsimd::select(maxBatch < d2, d2, maxBatch);
+    });
+    alignas(64) double lanes[W];
+    maxBatch.store_aligned(lanes);
+    for (double d : lanes) maxTail = std::max(maxTail, d);  // a max: exact in any order
+    return maxTail;
 }
 
 }  // namespace
@@ -94,34 +139,50 @@ void sumForcesAndKick(const ForceSumArgs& a, std::size_t chunk) {
         fy[j] -= pfy[k];
         if constexpr (Rotation) tq[j] += ptq[k];
     }
-    const double half = 0.5 * a.dt, dragRate = a.dragRate;
-    const bool kick = a.kick;
-    const double *const radius = a.radius, *const mass = a.mass, *const invMass = a.invMass,
-                        *const invInertia = a.invInertia;
-    double *const vx = a.vx, *const vy = a.vy, *const omega = a.omega;
-    double kxx = 0.0, kyy = 0.0;
-    for (std::size_t i = begin; i < end; ++i) {
-        double f0 = fx[i], f1 = fy[i];
+    // Drag, torque, kick and the kinetic sums, particle by particle (SIMD batches). The
+    // kinetic sums run per lane and are added in lane order: fixed for a chunk.
+    Batch kxxLanes(0.0), kyyLanes(0.0);
+    double kxxTail = 0.0, kyyTail = 0.0;
+    forEachParticle(begin, end, [&]<class T>(std::size_t i) {
+        const T half(0.5 * a.dt), mass = loadAt<T>(a.mass + i);
+        T vx = loadAt<T>(a.vx + i), vy = loadAt<T>(a.vy + i);
+        T f0 = loadAt<T>(fx + i), f1 = loadAt<T>(fy + i);
         if constexpr (GlobalDrag) {
-            f0 -= dragRate * mass[i] * vx[i];
-            f1 -= dragRate * mass[i] * vy[i];
+            const T c = T(a.dragRate) * mass;
+            f0 = mulAdd(-c, vx, f0);
+            f1 = mulAdd(-c, vy, f1);
+            storeAt(fx + i, f0);
+            storeAt(fy + i, f1);
         }
-        fx[i] = f0;
-        fy[i] = f1;
         if constexpr (Rotation) {
-            const double t = -radius[i] * tq[i];
-            tq[i] = t;
-            if (kick) omega[i] += half * t * invInertia[i];
+            const T t = -loadAt<T>(a.radius + i) * loadAt<T>(tq + i);
+            storeAt(tq + i, t);
+            if (a.kick)
+                storeAt(a.omega + i,
+                        mulAdd(half * t, loadAt<T>(a.invInertia + i), loadAt<T>(a.omega + i)));
         }
-        if (kick) {
-            vx[i] += half * f0 * invMass[i];
-            vy[i] += half * f1 * invMass[i];
+        if (a.kick) {
+            const T invMass = loadAt<T>(a.invMass + i);
+            vx = mulAdd(half * f0, invMass, vx);
+            vy = mulAdd(half * f1, invMass, vy);
+            storeAt(a.vx + i, vx);
+            storeAt(a.vy + i, vy);
         }
-        kxx += mass[i] * vx[i] * vx[i];
-        kyy += mass[i] * vy[i] * vy[i];
-    }
-    a.kinetic[2 * chunk] = kxx;
-    a.kinetic[2 * chunk + 1] = kyy;
+        if constexpr (std::is_same_v<T, double>) {
+            kxxTail = mulAdd(mass * vx, vx, kxxTail);
+            kyyTail = mulAdd(mass * vy, vy, kyyTail);
+        } else {
+            kxxLanes = mulAdd(mass * vx, vx, kxxLanes);
+            kyyLanes = mulAdd(mass * vy, vy, kyyLanes);
+        }
+    });
+    alignas(64) double lanes[2][W];
+    kxxLanes.store_aligned(lanes[0]);
+    kyyLanes.store_aligned(lanes[1]);
+    double kxx = 0.0, kyy = 0.0;
+    for (std::size_t l = 0; l < W; ++l) kxx += lanes[0][l], kyy += lanes[1][l];
+    a.kinetic[2 * chunk] = kxx + kxxTail;
+    a.kinetic[2 * chunk + 1] = kyy + kyyTail;
 }
 
 template double kickDrift<false>(const KickDriftArgs&, std::size_t, std::size_t);

@@ -182,9 +182,8 @@ RunSummary runEnsemble(const SceneConfig& sceneIn, const RunOptions& o,
     std::string firstError;
     bool inputError = false;
     std::atomic<bool> stop{false};
-#pragma omp parallel for schedule(dynamic, 1) num_threads(workers)
-    for (std::size_t w = 0; w < pending.size(); ++w) {
-        if (stop.load() || (cancel && cancel->load())) continue;
+    auto runItem = [&](std::size_t w) {
+        if (stop.load() || (cancel && cancel->load())) return;
         const WorkItem& item = *pending[w];
         try {
             const std::string checkpoint = checkpointPathFor(item.part);
@@ -201,6 +200,15 @@ RunSummary runEnsemble(const SceneConfig& sceneIn, const RunOptions& o,
             }
             stop = true;
         }
+    };
+    // One sample at a time runs outside any parallel region, so that its engine's threads
+    // form the outermost team: nested in a team of one, a two-thread sample of 6,400 disks
+    // ran 2-10x slower than a one-thread one (bench/compare_lammps).
+    if (workers == 1) {
+        for (std::size_t w = 0; w < pending.size(); ++w) runItem(w);
+    } else {
+#pragma omp parallel for schedule(dynamic, 1) num_threads(workers)
+        for (std::size_t w = 0; w < pending.size(); ++w) runItem(w);
     }
     progress.finish();
     const bool cancelled = cancel && cancel->load();

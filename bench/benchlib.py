@@ -115,3 +115,37 @@ def find_grains(explicit=""):
             return p
     raise SystemExit("no grains binary under build/ (build it, or pass --grains)")
 
+
+
+def tile_lammps_data(src, k, dst):
+    """Writes the k x k periodic tiling of a square LAMMPS data file (Atoms # sphere, then
+    Velocities) to dst: N k^2 disks in a box k times as wide, velocities copied, ids offset
+    per tile, image flags 0. A packing tiled this way is the same packing at every N."""
+    with open(src) as f:
+        lines = f.read().splitlines()
+    n = int(next(l for l in lines if l.endswith(" atoms")).split()[0])
+    xlo, xhi = map(float, next(l for l in lines if l.endswith("xlo xhi")).split()[:2])
+    ylo, yhi = map(float, next(l for l in lines if l.endswith("ylo yhi")).split()[:2])
+    lx, ly = xhi - xlo, yhi - ylo
+    atoms_at = next(i for i, l in enumerate(lines) if l.startswith("Atoms"))
+    vel_at = next(i for i, l in enumerate(lines) if l.startswith("Velocities"))
+    atoms = [l.split() for l in lines[atoms_at + 1:] if l.strip()][:n]
+    vels = [l.split() for l in lines[vel_at + 1:] if l.strip()][:n]
+    out = ["LAMMPS data file: %d x %d tiling of %s" % (k, k, os.path.basename(src)), "",
+           "%d atoms" % (n * k * k), "2 atom types", "",
+           "%r %r xlo xhi" % (xlo, xlo + k * lx), "%r %r ylo yhi" % (ylo, ylo + k * ly), "-0.5 0.5 zlo zhi", "",
+           "Atoms # sphere", ""]
+    for a in range(k):
+        for b in range(k):
+            off = (a * k + b) * n
+            for t in atoms:
+                out.append("%d %s %s %s %r %r %s 0 0 0" % (int(t[0]) + off, t[1], t[2], t[3],
+                                                         float(t[4]) + a * lx, float(t[5]) + b * ly, t[6]))
+    out += ["", "Velocities", ""]
+    for a in range(k):
+        for b in range(k):
+            off = (a * k + b) * n
+            for t in vels:
+                out.append("%d %s" % (int(t[0]) + off, " ".join(t[1:])))
+    with open(dst, "w") as f:
+        f.write("\n".join(out) + "\n")

@@ -16,6 +16,9 @@
 #include "protocols/cli/DumpCommand.hpp"
 #include "protocols/cli/Explain.hpp"
 #include "protocols/cli/SeriesPrinter.hpp"
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #ifdef GRAINS_HAVE_MPI
 #include "protocols/mpi/MpiWorkerGroup.hpp"
 #endif
@@ -75,6 +78,13 @@ int runCommand(const std::string& scenePath, grains::RunOptions options) {
 }  // namespace
 
 int main(int argc, char** argv) {
+#if defined(__GLIBC__)
+    // Blocks of 1 MiB and more (a particle array is 13 MB at 1.6 M disks, the list scratch
+    // more) always come from mmap, so that a freed one goes back to the system. By default
+    // glibc raises this threshold to the size of each large block freed (up to 32 MiB), and
+    // the list's build scratch then stayed resident after every rebuild.
+    mallopt(M_MMAP_THRESHOLD, 1 << 20);
+#endif
 #ifdef GRAINS_HAVE_MPI
     grains::MpiWorkerGroup mpi(&argc, &argv);
     gGroup = &mpi;

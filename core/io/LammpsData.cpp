@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <optional>
@@ -26,15 +27,28 @@ namespace grains {
 
 namespace {
 
-std::vector<std::string_view> tokens(std::string_view text) {
-    std::vector<std::string_view> out;
+// isspace of the "C" locale, inline: the libc call per character was a fifth of reading a
+// million-atom file.
+constexpr bool isSpace(char c) {
+    return c == ' ' || c == '\t' || c == '\n' || c == '\v' || c == '\f' || c == '\r';
+}
+
+// The whitespace-separated words of text, into out (cleared first): reused across the
+// lines of a section, so that a line costs no allocation.
+void tokensInto(std::string_view text, std::vector<std::string_view>& out) {
+    out.clear();
     std::size_t i = 0;
     while (i < text.size()) {
-        while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+        while (i < text.size() && isSpace(text[i])) ++i;
         std::size_t start = i;
-        while (i < text.size() && !std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+        while (i < text.size() && !isSpace(text[i])) ++i;
         if (i > start) out.push_back(text.substr(start, i - start));
     }
+}
+
+std::vector<std::string_view> tokens(std::string_view text) {
+    std::vector<std::string_view> out;
+    tokensInto(text, out);
     return out;
 }
 
@@ -43,8 +57,8 @@ std::string_view beforeComment(std::string_view line) {
 }
 
 std::string_view trimmed(std::string_view s) {
-    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
+    while (!s.empty() && isSpace(s.front())) s.remove_prefix(1);
+    while (!s.empty() && isSpace(s.back())) s.remove_suffix(1);
     return s;
 }
 
@@ -92,6 +106,7 @@ bool isSectionKeyword(std::string_view text) {
     static const std::set<std::string_view> names = {
         "Atoms",  "Velocities", "Masses", "Ellipsoids", "Lines",    "Triangles",
         "Bodies", "Bonds",      "Angles", "Dihedrals",  "Impropers"};
+    if (!isKeywordLine(text)) return false;  // every name starts with a letter; cheap test first
     auto words = tokens(text);
     return (words.size() == 1 && names.contains(words[0])) ||
            (words.size() == 2 && words[1] == "Coeffs");
@@ -123,7 +138,9 @@ class Parser {
                      const char* axis) const;
 
     std::string path_;
-    std::vector<std::string> lines_;  // lines_[k] is line k + 1
+    std::string text_;                     // the whole file
+    std::vector<std::string_view> lines_;  // lines_[k] is line k + 1, into text_
+    std::vector<std::string_view> words_;  // scratch of the section parsers
     LammpsData data_;
     std::map<std::string, std::size_t> headerSeen_;  // keyword -> line
     std::int64_t numAtoms_ = -1;
@@ -138,12 +155,29 @@ void Parser::readLines() {
         if (!std::filesystem::exists(path_, ec)) throw InputError(path_ + ": no such file");
         throw InputError(path_ + ": cannot open (" + std::strerror(errno) + ")");
     }
-    std::string line;
-    while (std::getline(in, line)) {
-        if (!line.empty() && line.back() == '\r') line.pop_back();
-        lines_.push_back(std::move(line));
+    // One buffer and views of its lines: a std::string per line cost ~160 bytes a line
+    // (two lines per atom) and two allocations.
+    std::error_code ec;
+    const auto size = std::filesystem::is_regular_file(path_, ec)
+                          ? std::filesystem::file_size(path_, ec)
+                          : static_cast<std::uintmax_t>(-1);
+    if (!ec && size != static_cast<std::uintmax_t>(-1)) {  // a file: one read of its size
+        text_.resize(static_cast<std::size_t>(size));
+        in.read(text_.data(), static_cast<std::streamsize>(text_.size()));
+        if (in.bad() || static_cast<std::uintmax_t>(in.gcount()) != size)
+            throw InputError(path_ + ": read error");
+    } else {  // a pipe or a device: read to its end
+        text_.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+        if (in.bad()) throw InputError(path_ + ": read error");
     }
-    if (in.bad()) throw InputError(path_ + ": read error");
+    const std::string_view all = text_;
+    for (std::size_t at = 0; at < all.size();) {
+        const std::size_t eol = std::min(all.find('\n', at), all.size());
+        std::string_view line = all.substr(at, eol - at);
+        if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+        lines_.push_back(line);
+        at = eol + 1;
+    }
     if (lines_.empty()) throw InputError(path_ + ": empty file, not a LAMMPS data file");
 }
 
@@ -281,7 +315,8 @@ void Parser::parseAtoms(std::size_t header, std::size_t end) {
     std::size_t columns = 0;
     std::size_t count = 0;
     for (std::size_t line = header + 1; line < end; ++line) {
-        auto words = tokens(beforeComment(lines_[line - 1]));
+        tokensInto(beforeComment(lines_[line - 1]), words_);
+        const auto& words = words_;
         if (words.empty()) continue;
         if (count == static_cast<std::size_t>(numAtoms_)) {
             if (isKeywordLine(lines_[line - 1]))
@@ -344,7 +379,8 @@ void Parser::parseVelocities(std::size_t header, std::size_t end) {
     std::vector<std::size_t> velocityLine(atomLine_.size(), 0);
     std::size_t count = 0;
     for (std::size_t line = header + 1; line < end; ++line) {
-        auto words = tokens(beforeComment(lines_[line - 1]));
+        tokensInto(beforeComment(lines_[line - 1]), words_);
+        const auto& words = words_;
         if (words.empty()) continue;
         if (count == static_cast<std::size_t>(numAtoms_)) {
             if (isKeywordLine(lines_[line - 1]))

@@ -131,21 +131,23 @@ def tile_lammps_data(src, k, dst):
     vel_at = next(i for i, l in enumerate(lines) if l.startswith("Velocities"))
     atoms = [l.split() for l in lines[atoms_at + 1:] if l.strip()][:n]
     vels = [l.split() for l in lines[vel_at + 1:] if l.strip()][:n]
-    out = ["LAMMPS data file: %d x %d tiling of %s" % (k, k, os.path.basename(src)), "",
-           "%d atoms" % (n * k * k), "2 atom types", "",
-           "%r %r xlo xhi" % (xlo, xlo + k * lx), "%r %r ylo yhi" % (ylo, ylo + k * ly), "-0.5 0.5 zlo zhi", "",
-           "Atoms # sphere", ""]
-    for a in range(k):
-        for b in range(k):
-            off = (a * k + b) * n
-            for t in atoms:
-                out.append("%d %s %s %s %r %r %s 0 0 0" % (int(t[0]) + off, t[1], t[2], t[3],
-                                                         float(t[4]) + a * lx, float(t[5]) + b * ly, t[6]))
-    out += ["", "Velocities", ""]
-    for a in range(k):
-        for b in range(k):
-            off = (a * k + b) * n
-            for t in vels:
-                out.append("%d %s" % (int(t[0]) + off, " ".join(t[1:])))
+    # Written line by line: a list of the N k^2 lines would grow this process to ~1 GB at
+    # 1.6 M disks, and the peak RSS that wait4 reports for a child forked from it includes
+    # the parent's pages it held before exec.
     with open(dst, "w") as f:
-        f.write("\n".join(out) + "\n")
+        f.write("LAMMPS data file: %d x %d tiling of %s\n\n" % (k, k, os.path.basename(src)))
+        f.write("%d atoms\n2 atom types\n\n" % (n * k * k))
+        f.write("%r %r xlo xhi\n%r %r ylo yhi\n-0.5 0.5 zlo zhi\n\nAtoms # sphere\n\n"
+                % (xlo, xlo + k * lx, ylo, ylo + k * ly))
+        for a in range(k):
+            for b in range(k):
+                off = (a * k + b) * n
+                for t in atoms:
+                    f.write("%d %s %s %s %r %r %s 0 0 0\n" % (int(t[0]) + off, t[1], t[2], t[3],
+                                                             float(t[4]) + a * lx, float(t[5]) + b * ly, t[6]))
+        f.write("\nVelocities\n\n")
+        for a in range(k):
+            for b in range(k):
+                off = (a * k + b) * n
+                for t in vels:
+                    f.write("%d %s\n" % (int(t[0]) + off, " ".join(t[1:])))

@@ -138,8 +138,18 @@ class Parser {
                      const char* axis) const;
 
     std::string path_;
-    std::string text_;                     // the whole file
-    std::vector<std::string_view> lines_;  // lines_[k] is line k + 1, into text_
+    std::string text_;  // the whole file
+    // Where each line starts in text_ (line k + 1 at lineStart_[k]), and one past the end:
+    // 8 bytes a line, half a string_view.
+    std::vector<std::size_t> lineStart_;
+    std::size_t lineCount() const { return lineStart_.size() - 1; }
+    std::string_view lineText(std::size_t number) const {  // 1-based, without its '\n' or '\r'
+        std::string_view l(text_.data() + lineStart_[number - 1],
+                           lineStart_[number] - lineStart_[number - 1]);
+        if (!l.empty() && l.back() == '\n') l.remove_suffix(1);
+        if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
+        return l;
+    }
     std::vector<std::string_view> words_;  // scratch of the section parsers
     LammpsData data_;
     std::map<std::string, std::size_t> headerSeen_;  // keyword -> line
@@ -170,15 +180,12 @@ void Parser::readLines() {
         text_.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
         if (in.bad()) throw InputError(path_ + ": read error");
     }
-    const std::string_view all = text_;
-    for (std::size_t at = 0; at < all.size();) {
-        const std::size_t eol = std::min(all.find('\n', at), all.size());
-        std::string_view line = all.substr(at, eol - at);
-        if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-        lines_.push_back(line);
-        at = eol + 1;
+    for (std::size_t at = 0; at < text_.size();) {
+        lineStart_.push_back(at);
+        at = std::min(text_.find('\n', at), text_.size()) + 1;
     }
-    if (lines_.empty()) throw InputError(path_ + ": empty file, not a LAMMPS data file");
+    lineStart_.push_back(text_.size());
+    if (lineCount() == 0) throw InputError(path_ + ": empty file, not a LAMMPS data file");
 }
 
 void Parser::parseHeaderLine(std::size_t line, const std::vector<std::string_view>& words) {
@@ -252,7 +259,7 @@ void Parser::parseHeaderLine(std::size_t line, const std::vector<std::string_vie
 // One past the last line of the section whose keyword is on line `start` (1-based lines).
 std::size_t Parser::sectionEnd(std::size_t start) const {
     std::size_t line = start + 1;
-    while (line <= lines_.size() && !isSectionKeyword(beforeComment(lines_[line - 1]))) ++line;
+    while (line <= lineCount() && !isSectionKeyword(beforeComment(lineText(line)))) ++line;
     return line;
 }
 
@@ -295,9 +302,9 @@ void Parser::checkCount(const char* section, std::size_t header, std::size_t end
     auto missing = std::find(lineOfId.begin(), lineOfId.end(), std::size_t{0}) - lineOfId.begin();
     std::string detail = " lines of " + std::to_string(numAtoms_) + " (missing id " +
                          std::to_string(missing + 1) + ")";
-    if (end > lines_.size())
-        fail(lines_.size(), "file ends inside the " + std::string(section) + " section after " +
-                                std::to_string(count) + detail + " (truncated?)");
+    if (end > lineCount())
+        fail(lineCount(), "file ends inside the " + std::string(section) + " section after " +
+                              std::to_string(count) + detail + " (truncated?)");
     fail(end, std::string(section) + " section (line " + std::to_string(header) + ") ends after " +
                   std::to_string(count) + detail);
 }
@@ -305,7 +312,7 @@ void Parser::checkCount(const char* section, std::size_t header, std::size_t end
 void Parser::parseAtoms(std::size_t header, std::size_t end) {
     static const char* names[] = {"id", "type", "diameter", "density", "x",
                                   "y",  "z",    "ix",       "iy",      "iz"};
-    std::string_view full = lines_[header - 1];
+    std::string_view full = lineText(header);
     if (auto hash = full.find('#'); hash != std::string_view::npos) {
         auto style = tokens(full.substr(hash + 1));
         if (!style.empty() && style[0] != "sphere")
@@ -315,11 +322,11 @@ void Parser::parseAtoms(std::size_t header, std::size_t end) {
     std::size_t columns = 0;
     std::size_t count = 0;
     for (std::size_t line = header + 1; line < end; ++line) {
-        tokensInto(beforeComment(lines_[line - 1]), words_);
+        tokensInto(beforeComment(lineText(line)), words_);
         const auto& words = words_;
         if (words.empty()) continue;
         if (count == static_cast<std::size_t>(numAtoms_)) {
-            if (isKeywordLine(lines_[line - 1]))
+            if (isKeywordLine(lineText(line)))
                 fail(line, "unknown section '" + joined(words) + "'");
             fail(line,
                  "more Atoms lines than the " + std::to_string(numAtoms_) + " atoms in the header");
@@ -379,11 +386,11 @@ void Parser::parseVelocities(std::size_t header, std::size_t end) {
     std::vector<std::size_t> velocityLine(atomLine_.size(), 0);
     std::size_t count = 0;
     for (std::size_t line = header + 1; line < end; ++line) {
-        tokensInto(beforeComment(lines_[line - 1]), words_);
+        tokensInto(beforeComment(lineText(line)), words_);
         const auto& words = words_;
         if (words.empty()) continue;
         if (count == static_cast<std::size_t>(numAtoms_)) {
-            if (isKeywordLine(lines_[line - 1]))
+            if (isKeywordLine(lineText(line)))
                 fail(line, "unknown section '" + joined(words) + "'");
             fail(line, "more Velocities lines than the " + std::to_string(numAtoms_) +
                            " atoms in the header");
@@ -411,13 +418,13 @@ LammpsData Parser::parse() {
     readLines();
     // Line 1 is a title, skipped as read_data does; the header runs to the first keyword.
     std::size_t line = 2;
-    for (; line <= lines_.size(); ++line) {
-        std::string_view text = beforeComment(lines_[line - 1]);
+    for (; line <= lineCount(); ++line) {
+        std::string_view text = beforeComment(lineText(line));
         if (isKeywordLine(text)) break;
         auto words = tokens(text);
         if (!words.empty()) parseHeaderLine(line, words);
     }
-    std::size_t firstSection = std::min(line, lines_.size());
+    std::size_t firstSection = std::min(line, lineCount());
     auto require = [&](const char* keyword) {
         if (!headerSeen_.contains(keyword))
             fail(firstSection, std::string("header has no '") + keyword + "' line");
@@ -428,16 +435,16 @@ LammpsData Parser::parse() {
     require("ylo yhi");
     // Every atom needs a line of its own: refuse a count the file cannot hold before
     // allocating for it (a corrupt header must not ask for terabytes).
-    if (static_cast<std::uint64_t>(numAtoms_) > lines_.size())
+    if (static_cast<std::uint64_t>(numAtoms_) > lineCount())
         fail(firstSection, "the header promises " + std::to_string(numAtoms_) +
-                               " atoms but the file has only " + std::to_string(lines_.size()) +
+                               " atoms but the file has only " + std::to_string(lineCount()) +
                                " lines (truncated or corrupt?)");
     data_.atoms.resize(static_cast<std::size_t>(numAtoms_));
     atomLine_.assign(data_.atoms.size(), 0);
 
     bool velocitiesRead = false;
-    while (line <= lines_.size()) {
-        std::string_view text = beforeComment(lines_[line - 1]);
+    while (line <= lineCount()) {
+        std::string_view text = beforeComment(lineText(line));
         std::string name = joined(tokens(text));
         if (!isSectionKeyword(text)) fail(line, "unknown section '" + name + "'");
         std::size_t end = sectionEnd(line);
@@ -454,8 +461,8 @@ LammpsData Parser::parse() {
         line = end;
     }
     if (!atomsRead_ && numAtoms_ > 0)
-        fail(lines_.size(), "no Atoms section (the header says " + std::to_string(numAtoms_) +
-                                " atoms; truncated?)");
+        fail(lineCount(), "no Atoms section (the header says " + std::to_string(numAtoms_) +
+                              " atoms; truncated?)");
     data_.hasVelocities = velocitiesRead;
     return std::move(data_);
 }

@@ -14,6 +14,12 @@ inline std::uint64_t pairKey(std::int32_t i, std::int32_t j) {
            static_cast<std::uint32_t>(j);
 }
 
+// c + o for o in {-1, 0, 1}, periodic over [0, n): a compare instead of an integer
+// division (nine per particle and pass were ~15% of a list build).
+inline int wrapped(int c, int n) {
+    return c < 0 ? c + n : (c >= n ? c - n : c);
+}
+
 // Visits the candidate partners j > i of particle i, in ascending cell then slot order.
 template <class Visit>
 void forEachCandidate(const CellGrid& grid, std::size_t i, Visit&& visit) {
@@ -21,9 +27,9 @@ void forEachCandidate(const CellGrid& grid, std::size_t i, Visit&& visit) {
     const int cx = c % grid.nx(), cy = c / grid.nx();
     const auto& members = grid.members();
     for (int oy = -1; oy <= 1; ++oy) {
-        const int ny = (cy + oy + grid.ny()) % grid.ny();
+        const int ny = wrapped(cy + oy, grid.ny());
         for (int ox = -1; ox <= 1; ++ox) {
-            const int nxc = (cx + ox + grid.nx()) % grid.nx();
+            const int nxc = wrapped(cx + ox, grid.nx());
             const int nc = ny * grid.nx() + nxc;
             for (std::int32_t m = grid.start(nc); m < grid.start(nc + 1); ++m) {
                 const std::int32_t j = members[static_cast<std::size_t>(m)];
@@ -149,21 +155,25 @@ void VerletList::buildInbound(std::size_t n) {
     const std::size_t size = forceChunkSize(n);
     const std::size_t chunks = std::max<std::size_t>(1, (n + size - 1) / size);
     inboundStart.assign(chunks + 1, 0);
-    const std::size_t pairs = pairJ.size();
-    for (std::size_t k = 0; k < pairs; ++k) {
-        const auto ci = static_cast<std::size_t>(pairI[k]) / size;
-        const auto cj = static_cast<std::size_t>(pairJ[k]) / size;
-        if (cj != ci) ++inboundStart[cj + 1];
-    }
+    // Pair k of row i crosses into a later chunk exactly when pairJ[k] >= the end of i's
+    // chunk (j > i): one comparison per pair, a division only for the few that cross.
+    auto forEachCrossing = [&](auto&& visit) {
+        for (std::size_t i = 0; i < n; ++i) {
+            const std::size_t chunkEnd = (i / size + 1) * size;
+            for (auto k = static_cast<std::size_t>(rowStart[i]);
+                 k < static_cast<std::size_t>(rowStart[i + 1]); ++k) {
+                const auto j = static_cast<std::size_t>(pairJ[k]);
+                if (j >= chunkEnd) visit(k, j / size);
+            }
+        }
+    };
+    forEachCrossing([&](std::size_t, std::size_t cj) { ++inboundStart[cj + 1]; });
     for (std::size_t c = 0; c < chunks; ++c) inboundStart[c + 1] += inboundStart[c];
     inboundPair.resize(static_cast<std::size_t>(inboundStart[chunks]));
     std::vector<std::int32_t> fill(inboundStart.begin(), inboundStart.end() - 1);
-    for (std::size_t k = 0; k < pairs; ++k) {
-        const auto ci = static_cast<std::size_t>(pairI[k]) / size;
-        const auto cj = static_cast<std::size_t>(pairJ[k]) / size;
-        if (cj != ci)
-            inboundPair[static_cast<std::size_t>(fill[cj]++)] = static_cast<std::int32_t>(k);
-    }
+    forEachCrossing([&](std::size_t k, std::size_t cj) {
+        inboundPair[static_cast<std::size_t>(fill[cj]++)] = static_cast<std::int32_t>(k);
+    });
 }
 
 void VerletList::relabel(std::span<const std::int32_t> order) {

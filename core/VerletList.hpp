@@ -43,7 +43,7 @@ class VerletList {
     // floor that keeps the per-chunk overhead small.
     static std::size_t forceChunkSize(std::size_t n);
 
-    // Recomputes the inbound pairs from pairI/pairJ (after a build or a restore).
+    // Recomputes the inbound pairs from rowStart and pairJ (after a build or a restore).
     void buildInbound(std::size_t n);
     std::int64_t builds() const { return builds_; }
     bool usedCells() const { return usedCells_; }

@@ -36,7 +36,7 @@ inline Batch gather(const double* base, const std::int32_t* idx) {
 // The first members of a block of W pairs: pairs are sorted by first member and most
 // particles have a listed pair, so the W first members usually lie within W consecutive
 // slots [base, base + W). Then each field is one contiguous load and a lane permutation
-// instead of a gather (8 loads). Otherwise, and without AVX-512, a gather. Same values.
+// instead of a gather (8 loads). Otherwise, and without AVX-512VL, a gather. Same values.
 struct FirstMembers {
     const std::int32_t* idx;
 #if defined(__AVX512F__) && defined(__AVX512VL__)

@@ -543,8 +543,9 @@ void resolveLammpsData(SceneConfig& c, const std::string& sourceName, const std:
     fs::path resolved = fs::absolute(p, ec).lexically_normal();
     if (ec) resolved = p.lexically_normal();
     if (!fs::is_regular_file(resolved, ec))
+        // The path quoted as TOML too: a multi-line string would split the one-line message.
         fail(source, "[system] lammps_data = " + tomlString(data) + ": no such file (looked for " +
-                         resolved.string() + ")");
+                         tomlString(resolved.string()) + ")");
     data = resolved.string();
 }
 

@@ -50,7 +50,9 @@ build_all() {
 
 # libFuzzer returns non-zero on a crash; -error_exitcode makes that explicit. Leak
 # checking is on (the default with ASan); malloc above 1 GB is reported as a finding.
-# A fixed seed (FUZZ_SEED) makes a CI run repeat the same inputs in the same order.
+# A fixed seed (FUZZ_SEED) starts every run from the same mutations; libFuzzer's runs still
+# drift apart (two 20,000-input runs with seed 1, even without ASLR, reached different
+# coverage), so a CI run may find what an earlier one did not.
 COMMON=(-error_exitcode=77 -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=1024
         -print_final_stats=1 -seed="${FUZZ_SEED:-1}")
 
@@ -58,8 +60,8 @@ run_target() {  # name corpus dict
     local name=$1 seeds=$2 dict=$3
     local work="$OUT/corpus-$name" artifacts="$OUT/artifacts-$name/"
     mkdir -p "$work" "$artifacts"
-    # FUZZ_RUNS bounds the run by inputs instead of time: with the fixed seed, a CI run is
-    # then the same run on every machine.
+    # FUZZ_RUNS bounds the run by inputs instead of time, so that a run does the same amount
+    # of work on a slow machine.
     local bound=(-max_total_time="$SECONDS_PER_TARGET")
     [ -n "${FUZZ_RUNS:-}" ] && bound=(-runs="$FUZZ_RUNS")
     echo "fuzz.sh: running $name (${bound[*]}, seed ${FUZZ_SEED:-1})" >&2

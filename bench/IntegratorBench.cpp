@@ -86,6 +86,7 @@ void sumForcesBench(benchmark::State& state, std::int64_t n, int threads) {
     ParticleStore& p = s.p;
     VerletList& l = s.list;
     const double dt = s.engine.settings().contact.dt;
+    std::vector<double> kinetic(2 * l.forceChunkCount());
     ForceSumArgs a{l.rowStart.data(),
                    l.pairI.data(),
                    l.pairJ.data(),
@@ -109,9 +110,7 @@ void sumForcesBench(benchmark::State& state, std::int64_t n, int threads) {
                    dt,
                    s.engine.settings().dragRate,
                    true,
-                   nullptr};
-    std::vector<double> kinetic(2 * l.forceChunkCount());
-    a.kinetic = kinetic.data();
+                   kinetic.data()};
     const std::size_t chunks = l.forceChunkCount();
     double sign = 1.0;
     LoopTimer timer;

@@ -135,19 +135,17 @@ def tile_lammps_data(src, k, dst):
     # 1.6 M disks, and the peak RSS that wait4 reports for a child forked from it includes
     # the parent's pages it held before exec.
     with open(dst, "w") as f:
+        def tiles(rows, line):  # rows written once per tile, ids offset by the tile
+            for a in range(k):
+                for b in range(k):
+                    for t in rows:
+                        f.write(line(t, (a * k + b) * n, a, b))
+
         f.write("LAMMPS data file: %d x %d tiling of %s\n\n" % (k, k, os.path.basename(src)))
         f.write("%d atoms\n2 atom types\n\n" % (n * k * k))
         f.write("%r %r xlo xhi\n%r %r ylo yhi\n-0.5 0.5 zlo zhi\n\nAtoms # sphere\n\n"
                 % (xlo, xlo + k * lx, ylo, ylo + k * ly))
-        for a in range(k):
-            for b in range(k):
-                off = (a * k + b) * n
-                for t in atoms:
-                    f.write("%d %s %s %s %r %r %s 0 0 0\n" % (int(t[0]) + off, t[1], t[2], t[3],
-                                                             float(t[4]) + a * lx, float(t[5]) + b * ly, t[6]))
+        tiles(atoms, lambda t, off, a, b: "%d %s %s %s %r %r %s 0 0 0\n" % (
+            int(t[0]) + off, t[1], t[2], t[3], float(t[4]) + a * lx, float(t[5]) + b * ly, t[6]))
         f.write("\nVelocities\n\n")
-        for a in range(k):
-            for b in range(k):
-                off = (a * k + b) * n
-                for t in vels:
-                    f.write("%d %s\n" % (int(t[0]) + off, " ".join(t[1:])))
+        tiles(vels, lambda t, off, a, b: "%d %s\n" % (int(t[0]) + off, " ".join(t[1:])))

@@ -210,8 +210,8 @@ void VerletList::relabel(std::span<const std::int32_t> order) {
     }
     history0.swap(h0);
     history1.swap(h1);
-    // rowStart and the inbound pairs are stale until the next build, which the engine does right
-    // away.
+    // rowStart and the inbound pairs are stale until the next build, which the engine
+    // does right away.
 }
 
 }  // namespace grains

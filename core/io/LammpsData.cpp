@@ -165,8 +165,8 @@ void Parser::readLines() {
         if (!std::filesystem::exists(path_, ec)) throw InputError(path_ + ": no such file");
         throw InputError(path_ + ": cannot open (" + std::strerror(errno) + ")");
     }
-    // One buffer and views of its lines: a std::string per line cost ~160 bytes a line
-    // (two lines per atom) and two allocations.
+    // One buffer and the offsets of its lines: a std::string per line cost ~160 bytes a
+    // line (two lines per atom) and two allocations.
     std::error_code ec;
     const auto size = std::filesystem::is_regular_file(path_, ec)
                           ? std::filesystem::file_size(path_, ec)

@@ -78,6 +78,11 @@ target_include_directories(grains_engine PRIVATE ${CMAKE_BINARY_DIR}/generated)
 # (_mm512_undefined_pd) as uninitialised once they are inlined into the SIMD kernels.
 set_source_files_properties(kernels/PairForceSimdSeed.cpp kernels/PairForceSimdLammps.cpp
   PROPERTIES COMPILE_OPTIONS "-Wno-uninitialized;-Wno-maybe-uninitialized")
+# The integrator writes its FMAs out so that its results do not depend on where the
+# compiler fuses a * b + c; GCC's C++ default (-ffp-contract=fast) would still re-fuse
+# them (fma(dt, v, x s) became fma(x, s, dt v)), and a step's bits then depended on
+# whether the box remap ran inside kick-drift or before it.
+set_source_files_properties(kernels/Integrator.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 include(GNUInstallDirs)
 target_include_directories(grains_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}>
                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/grains>)

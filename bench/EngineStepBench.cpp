@@ -27,9 +27,12 @@ void engineStep(benchmark::State& state, std::uint32_t bits, double mu, std::int
     engine.setAxisControl(1, AxisControl::strainRate(-1e-5));
     engine.step(10);
     const std::int64_t builds0 = engine.listBuilds(), steps0 = engine.stepCount();
+    // Several steps per call, as the protocols run them (a call ends with the box remap
+    // that kick-drift otherwise applies on the way).
+    constexpr std::int64_t kStepsPerCall = 50;
     LoopTimer timer;
     for (auto _ : state) {
-        engine.step(1);
+        engine.step(kStepsPerCall);
         benchmark::ClobberMemory();
     }
     timer.stop();
@@ -38,7 +41,8 @@ void engineStep(benchmark::State& state, std::uint32_t bits, double mu, std::int
     state.SetLabel(
         label(n, threads,
               "effects=" + describe(EffectSet{bits}) + " mu=" + std::to_string(mu).substr(0, 4)));
-    state.counters["ns_per_particle_step"] = timer.nsPer(state, static_cast<double>(n));
+    state.counters["ns_per_particle_step"] =
+        timer.nsPer(state, static_cast<double>(n * kStepsPerCall));
     state.counters["list_builds_per_1000_steps"] =
         steps > 0 ? 1000.0 * static_cast<double>(engine.listBuilds() - builds0) / steps : 0.0;
     state.counters["pairs_per_particle"] =

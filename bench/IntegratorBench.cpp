@@ -110,6 +110,7 @@ void sumForcesBench(benchmark::State& state, std::int64_t n, int threads) {
                    dt,
                    s.engine.settings().dragRate,
                    true,
+                   false,
                    kinetic.data()};
     const std::size_t chunks = l.forceChunkCount();
     double sign = 1.0;

@@ -120,7 +120,7 @@ void Engine::releaseScratch() {
     sortGrid_.release();
 }
 
-void Engine::computeForces(bool updateHistory, bool kick) {
+void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead) {
     const std::size_t pairs = list_.pairCount();
     if (pairFx_.size() != pairs) {  // after releaseScratch()
         pairFx_.resize(pairs);
@@ -175,6 +175,7 @@ void Engine::computeForces(bool updateHistory, bool kick) {
                           cp.dt,
                           settings_.dragRate,
                           kick,
+                          kickAhead,
                           chunkKinetic_.data()};
     const auto sumFn = kernels_.sumForcesAndKick;
 #pragma omp parallel for schedule(static) num_threads(settings_.threads)
@@ -201,7 +202,8 @@ void Engine::step(std::int64_t count) {
                                n,
                                settings_.contact.dt,
                                pendingScale_[0],
-                               pendingScale_[1]};
+                               pendingScale_[1],
+                               velocitiesAhead_};
         pendingScale_ = {1.0, 1.0};
         const auto kd = kernels_.kickDrift;
         double maxDisp2 = 0.0;
@@ -215,7 +217,10 @@ void Engine::step(std::int64_t count) {
         const double boxStrain = std::max(std::fabs(box_.lx / boxAtBuild_.lx - 1.0),
                                           std::fabs(box_.ly / boxAtBuild_.ly - 1.0));
         if (2.0 * std::sqrt(maxDisp2) + boxStrain * listRange > settings_.skin) rebuildList();
-        computeForces(true, true);
+        // Inside step() the velocities may stay half a kick ahead until the next drift;
+        // the last step leaves them at the full step.
+        velocitiesAhead_ = s + 1 < count;
+        computeForces(true, true, velocitiesAhead_);
         ++step_;
         time_ += settings_.contact.dt;
         applyBoxControls();

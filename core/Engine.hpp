@@ -74,7 +74,7 @@ class Engine {
   private:
     friend struct EngineCheckpointAccess;  // core/EngineCheckpoint.cpp saves and restores
     void rebuildList();
-    void computeForces(bool updateHistory, bool kick);
+    void computeForces(bool updateHistory, bool kick, bool kickAhead = false);
     void applyBoxControls();
     void scalePositions(double fx, double fy);
     double kineticNormalStress(int axis) const;  // from the last force pass
@@ -88,7 +88,8 @@ class Engine {
     AlignedVector<double> pairFx_, pairFy_, pairTq_;
     std::vector<PairBlockSums> blockSums_;
     std::array<double, 2> pendingScale_{1.0, 1.0};  // remap owed by the next kick-drift
-    std::vector<double> chunkKinetic_;              // per force chunk: sum m vx^2, sum m vy^2
+    bool velocitiesAhead_ = false;      // the last force pass also gave the next first half kick
+    std::vector<double> chunkKinetic_;  // per force chunk: sum m vx^2, sum m vy^2
     PairBlockSums sums_;
     std::array<AxisControl, 2> controls_{};
     Box boxAtBuild_;

@@ -1,5 +1,7 @@
 #include "kernels/Integrator.hpp"
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <cmath>
 #include <type_traits>
@@ -30,12 +32,20 @@ void storeAt(double* p, const T& v) {
         v.store_unaligned(p);
 }
 template <class T>
-T mulAdd(const T& a, const T& b, const T& c) {  // a b + c
+T mulAdd(const T& a, const T& b, const T& c) {  // a b + c, rounded once
 #if defined(__FMA__)
-    if constexpr (std::is_same_v<T, double>)
+    if constexpr (std::is_same_v<T, double>) {
         return std::fma(a, b, c);
-    else
-        return xsimd::fma(a, b, c);
+    } else {
+        // Not xsimd::fma: xsimd 8 has none for AVX-512 and falls back to a * b + c, which
+        // this file's -ffp-contract=off leaves as two roundings.
+#if defined(__AVX512F__)
+        if constexpr (T::size == 8) return T(_mm512_fmadd_pd(a, b, c));
+#endif
+        if constexpr (T::size == 4) return T(_mm256_fmadd_pd(a, b, c));
+        if constexpr (T::size == 2) return T(_mm_fmadd_pd(a, b, c));
+        static_assert(T::size == 2 || T::size == 4 || T::size == 8);
+    }
 #else
     return a * b + c;
 #endif
@@ -48,11 +58,12 @@ void forEachParticle(std::size_t begin, std::size_t end, Body&& body) {
     for (; i < end; ++i) body.template operator()<double>(i);
 }
 
-template <bool Rotation, bool Remap>
+template <bool Rotation, bool Remap, bool Kick>
 double kickDriftLoop(const KickDriftArgs& a, std::size_t begin, std::size_t end) {
     Batch maxBatch(0.0);
     double maxTail = 0.0;
-    // Cost per particle: 9 loads, 6 stores (8 with the remap), ~14 flops.
+    // Cost per particle: 9 loads, 6 stores (8 with the remap), ~14 flops; kicked: 4 loads,
+    // 2 stores (4), ~6 flops.
     forEachParticle(begin, end, [&]<class T>(std::size_t i) {
         const T half(0.5 * a.dt), dt(a.dt);
         T x0 = loadAt<T>(a.x + i), y0 = loadAt<T>(a.y + i);
@@ -63,16 +74,17 @@ double kickDriftLoop(const KickDriftArgs& a, std::size_t begin, std::size_t end)
             storeAt(a.xBuild + i, xb);
             storeAt(a.yBuild + i, yb);
         }
-        const T vx =
-            mulAdd(half * loadAt<T>(a.fx + i), loadAt<T>(a.invMass + i), loadAt<T>(a.vx + i));
-        const T vy =
-            mulAdd(half * loadAt<T>(a.fy + i), loadAt<T>(a.invMass + i), loadAt<T>(a.vy + i));
-        storeAt(a.vx + i, vx);
-        storeAt(a.vy + i, vy);
+        T vx = loadAt<T>(a.vx + i), vy = loadAt<T>(a.vy + i);
+        if constexpr (Kick) {
+            vx = mulAdd(half * loadAt<T>(a.fx + i), loadAt<T>(a.invMass + i), vx);
+            vy = mulAdd(half * loadAt<T>(a.fy + i), loadAt<T>(a.invMass + i), vy);
+            storeAt(a.vx + i, vx);
+            storeAt(a.vy + i, vy);
+        }
         const T x = mulAdd(dt, vx, x0), y = mulAdd(dt, vy, y0);
         storeAt(a.x + i, x);
         storeAt(a.y + i, y);
-        if constexpr (Rotation)
+        if constexpr (Rotation && Kick)
             storeAt(a.omega + i, mulAdd(half * loadAt<T>(a.torque + i), loadAt<T>(a.invInertia + i),
                                         loadAt<T>(a.omega + i)));
         const T ddx = x - xb, ddy = y - yb;
@@ -92,8 +104,12 @@ double kickDriftLoop(const KickDriftArgs& a, std::size_t begin, std::size_t end)
 
 template <bool Rotation>
 double kickDrift(const KickDriftArgs& a, std::size_t begin, std::size_t end) {
-    if (a.scaleX != 1.0 || a.scaleY != 1.0) return kickDriftLoop<Rotation, true>(a, begin, end);
-    return kickDriftLoop<Rotation, false>(a, begin, end);
+    const bool remap = a.scaleX != 1.0 || a.scaleY != 1.0;
+    if (a.kicked)
+        return remap ? kickDriftLoop<Rotation, true, false>(a, begin, end)
+                     : kickDriftLoop<Rotation, false, false>(a, begin, end);
+    return remap ? kickDriftLoop<Rotation, true, true>(a, begin, end)
+                 : kickDriftLoop<Rotation, false, true>(a, begin, end);
 }
 
 template <bool Rotation, bool GlobalDrag>
@@ -154,27 +170,39 @@ void sumForcesAndKick(const ForceSumArgs& a, std::size_t chunk) {
             storeAt(fx + i, f0);
             storeAt(fy + i, f1);
         }
+        const auto addKinetic = [&](const T& ux, const T& uy) {
+            if constexpr (std::is_same_v<T, double>) {
+                kxxTail = mulAdd(mass * ux, ux, kxxTail);
+                kyyTail = mulAdd(mass * uy, uy, kyyTail);
+            } else {
+                kxxLanes = mulAdd(mass * ux, ux, kxxLanes);
+                kyyLanes = mulAdd(mass * uy, uy, kyyLanes);
+            }
+        };
         if constexpr (Rotation) {
             const T t = -loadAt<T>(a.radius + i) * loadAt<T>(tq + i);
             storeAt(tq + i, t);
-            if (a.kick)
-                storeAt(a.omega + i,
-                        mulAdd(half * t, loadAt<T>(a.invInertia + i), loadAt<T>(a.omega + i)));
+            if (a.kick) {
+                const T halfTurn = half * t, invInertia = loadAt<T>(a.invInertia + i);
+                T omega = mulAdd(halfTurn, invInertia, loadAt<T>(a.omega + i));
+                if (a.kickAhead) omega = mulAdd(halfTurn, invInertia, omega);
+                storeAt(a.omega + i, omega);
+            }
         }
-        if (a.kick) {
-            const T invMass = loadAt<T>(a.invMass + i);
-            vx = mulAdd(half * f0, invMass, vx);
-            vy = mulAdd(half * f1, invMass, vy);
-            storeAt(a.vx + i, vx);
-            storeAt(a.vy + i, vy);
+        if (!a.kick) {
+            addKinetic(vx, vy);
+            return;
         }
-        if constexpr (std::is_same_v<T, double>) {
-            kxxTail = mulAdd(mass * vx, vx, kxxTail);
-            kyyTail = mulAdd(mass * vy, vy, kyyTail);
-        } else {
-            kxxLanes = mulAdd(mass * vx, vx, kxxLanes);
-            kyyLanes = mulAdd(mass * vy, vy, kyyLanes);
+        const T invMass = loadAt<T>(a.invMass + i), hx = half * f0, hy = half * f1;
+        vx = mulAdd(hx, invMass, vx);
+        vy = mulAdd(hy, invMass, vy);
+        addKinetic(vx, vy);  // at the full step
+        if (a.kickAhead) {
+            vx = mulAdd(hx, invMass, vx);
+            vy = mulAdd(hy, invMass, vy);
         }
+        storeAt(a.vx + i, vx);
+        storeAt(a.vy + i, vy);
     });
     alignas(64) double lanes[2][W];
     kxxLanes.store_aligned(lanes[0]);

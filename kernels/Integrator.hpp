@@ -15,11 +15,13 @@ struct KickDriftArgs {
     std::size_t n;
     double dt;
     double scaleX = 1.0, scaleY = 1.0;  // the box map of the previous step, not yet applied
+    bool kicked = false;  // the previous force pass applied this half kick (kickAhead)
 };
 
 // x *= scale, x_build *= scale (the affine remap, deferred to this pass to save one over
-// the arrays); v += dt/2 f/m; x += dt v; omega += dt/2 tau/I. Returns the largest squared
-// displacement since the last list build. The remap gives the same bits here as alone.
+// the arrays); v += dt/2 f/m (unless kicked); x += dt v; omega += dt/2 tau/I (unless
+// kicked). Returns the largest squared displacement since the last list build. The remap
+// and the kick give the same bits here as alone.
 template <bool Rotation>
 double kickDrift(const KickDriftArgs& a, std::size_t begin, std::size_t end);
 
@@ -32,13 +34,18 @@ struct ForceSumArgs {
     std::size_t n;
     std::size_t chunkSize;  // VerletList::forceChunkSize(n)
     double dt, dragRate;
-    bool kick;        // false on the set-up evaluation: forces only
+    bool kick;  // false on the set-up evaluation: forces only
+    // Also the first half kick of the next step, from the same forces (the next kickDrift
+    // is then `kicked`): v and omega are stored once per step instead of twice, and the
+    // drift does not read the forces. Same operations, same bits.
+    bool kickAhead;
     double* kinetic;  // out, 2 per chunk: sum m vx^2 and m vy^2 after the kick (barostat)
 };
 
 // For the particles of one force chunk (VerletList.hpp): sums their pair forces, the
 // chunk's own pairs in pair order and then its inbound pairs, adds the global drag
-// -m v rate, applies the second half kick and sums the chunk's kinetic normal stresses.
+// -m v rate, applies the second half kick, sums the chunk's kinetic normal stresses and,
+// if asked, applies the next step's first half kick.
 // Chunks write disjoint particles.
 template <bool Rotation, bool GlobalDrag>
 void sumForcesAndKick(const ForceSumArgs& a, std::size_t chunk);

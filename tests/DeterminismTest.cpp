@@ -29,8 +29,10 @@ struct RunResult {
 // controls (Berendsen on x with the kinetic stress, strain rate on y), so that the
 // barostat's reductions and the box remap run threaded too.
 
+// stepsPerCall: the steps go to Engine::step in calls of this many (the last call takes
+// the rest); the grouping must not change the bits.
 RunResult run(std::uint32_t effects, int threads, std::int64_t sortEvery,
-              std::int64_t steps = kSteps) {
+              std::int64_t steps = kSteps, std::int64_t stepsPerCall = kSteps) {
     auto scene = testing::randomScene(1600, 0.9, 42, 0.05, 0.1);
     auto s = testing::settingsFor(effects, 0.05);
     s.contact.gammaN = 0.1;
@@ -42,7 +44,8 @@ RunResult run(std::uint32_t effects, int threads, std::int64_t sortEvery,
     Engine engine(std::move(scene.particles), scene.box, s);
     engine.setAxisControl(0, AxisControl::stress(-0.01, 200.0, 1.0));  // slow: stays dense
     engine.setAxisControl(1, AxisControl::strainRate(-1e-4));
-    engine.step(steps);
+    for (std::int64_t done = 0; done < steps; done += stepsPerCall)
+        engine.step(std::min(stepsPerCall, steps - done));
     return RunResult{engine.particles(), engine.list(), engine.observe(), engine.listBuilds()};
 }
 
@@ -144,6 +147,23 @@ TEST(Determinism, OneAndTwoThreadsGiveIdenticalBits) {
         const RunResult one = run(c.effects, 1, c.sortEvery), two = run(c.effects, 2, c.sortEvery);
         expectBusy(one);
         expectIdentical(one, two, what);
+    }
+}
+
+// Inside one call the force pass applies the next step's first half kick too (the drift
+// then only moves the disks), and the box remap waits for the next drift; between calls
+// neither is pending. The same steps in one call, in calls of 7 and one at a time give the
+// same bits.
+TEST(Determinism, StepsPerCallDoNotChangeBits) {
+    for (const std::uint32_t e :
+         {std::uint32_t{kFriction | kRotation | kNormalDrag | kTangentialDrag | kGlobalDrag},
+          std::uint32_t{kFriction | kRotation | kGlobalDrag | kTotalCoulomb | kProjectedHistory},
+          std::uint32_t{0}}) {
+        const std::string what = describe(EffectSet{e});
+        const RunResult whole = run(e, 1, 50, 200), sevens = run(e, 1, 50, 200, 7),
+                        single = run(e, 1, 50, 200, 1);
+        expectIdentical(whole, sevens, what + ": 1 call vs calls of 7");
+        expectIdentical(whole, single, what + ": 1 call vs 200 calls");
     }
 }
 

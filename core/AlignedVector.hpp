@@ -3,6 +3,8 @@
 // a cache line, and a false-sharing boundary never splits a SIMD batch.
 #include <cstddef>
 #include <new>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace grains {
@@ -29,5 +31,31 @@ struct AlignedAllocator {
 
 template <class T>
 using AlignedVector = std::vector<T, AlignedAllocator<T>>;
+
+// AlignedAllocator whose value-less construct default-initialises: resize(n) and the size
+// constructor leave new elements of trivial types unwritten. For arrays that are written in
+// full right after, by several threads: no serial zero-fill pass before them, and each
+// page is first touched (and faulted in) by the thread that writes it.
+template <class T>
+struct DefaultInitAllocator : AlignedAllocator<T> {
+    template <class U>
+    struct rebind {
+        using other = DefaultInitAllocator<U>;
+    };
+    DefaultInitAllocator() noexcept = default;
+    template <class U>
+    DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}
+    template <class U>
+    void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+};
+
+template <class T>
+using AlignedBuffer = std::vector<T, DefaultInitAllocator<T>>;
 
 }  // namespace grains

@@ -77,6 +77,8 @@ void Engine::rebuildList() {
                        " is smaller than twice the list range " + std::to_string(listRange) +
                        " (2 R_max + skin): a disk would meet its own periodic image; likely "
                        "cause: a strain too large for this few particles");
+        // Elementwise, so any split gives the same bits.
+#pragma omp parallel for schedule(static) num_threads(settings_.threads)
     for (std::size_t i = 0; i < n; ++i) {
         const double sx = std::floor(p_.x[i] / box_.lx), sy = std::floor(p_.y[i] / box_.ly);
         if (sx != 0.0) {
@@ -104,8 +106,8 @@ void Engine::rebuildList() {
         sortGrid_.release();
     }
     list_.build(p_, box_, settings_.skin, settings_.threads);
-    p_.xBuild.assign(p_.x.begin(), p_.x.end());
-    p_.yBuild.assign(p_.y.begin(), p_.y.end());
+#pragma omp parallel for schedule(static) num_threads(settings_.threads)
+    for (std::size_t i = 0; i < n; ++i) p_.xBuild[i] = p_.x[i], p_.yBuild[i] = p_.y[i];
     boxAtBuild_ = box_;
     const std::size_t pairs = list_.pairCount();
     pairFx_.resize(pairs);

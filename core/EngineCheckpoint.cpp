@@ -12,16 +12,20 @@ namespace {
 
 constexpr std::int64_t kFormat = 1;  // bump when the stored members change
 
-std::vector<std::int64_t> widened(const AlignedVector<std::int32_t>& v) {
+// The particle arrays are AlignedVectors, the list's AlignedBuffers.
+template <class Ints>
+std::vector<std::int64_t> widened(const Ints& v) {
     return {v.begin(), v.end()};
 }
 
-void narrowInto(const std::vector<std::int64_t>& in, AlignedVector<std::int32_t>& out) {
+template <class Ints>
+void narrowInto(const std::vector<std::int64_t>& in, Ints& out) {
     out.assign(in.size(), 0);
     for (std::size_t i = 0; i < in.size(); ++i) out[i] = static_cast<std::int32_t>(in[i]);
 }
 
-void readInto(const Hdf5File& f, const std::string& path, AlignedVector<double>& out) {
+template <class Doubles>
+void readInto(const Hdf5File& f, const std::string& path, Doubles& out) {
     const std::vector<double> v = f.readDoubleArray(path);
     out.assign(v.begin(), v.end());
 }
@@ -108,7 +112,7 @@ void EngineCheckpointAccess::save(const Engine& e, Hdf5File& f, const std::strin
             f.writeInt64Array(g + "/particles/" + name, widened(v));
         });
     const VerletList& l = e.list_;
-    forEachListIndexArray(l, [&](const char* name, const AlignedVector<std::int32_t>& v) {
+    forEachListIndexArray(l, [&](const char* name, const AlignedBuffer<std::int32_t>& v) {
         f.writeInt64Array(g + "/list/" + name, widened(v));
     });
     f.writeDoubleArray(g + "/list/history0", l.history0);
@@ -213,7 +217,7 @@ Engine EngineCheckpointAccess::restore(const Hdf5File& f, const std::string& g,
     if (components < 0 || components > 2)
         throw InputError(where + ": history with " + std::to_string(components) + " components");
     l.historyComponents_ = static_cast<int>(components);
-    forEachListIndexArray(l, [&](const char* name, AlignedVector<std::int32_t>& v) {
+    forEachListIndexArray(l, [&](const char* name, AlignedBuffer<std::int32_t>& v) {
         narrowInto(f.readInt64Array(g + "/list/" + name), v);
     });
     readInto(f, g + "/list/history0", l.history0);
@@ -225,7 +229,7 @@ Engine EngineCheckpointAccess::restore(const Hdf5File& f, const std::string& g,
     if (l.pairJ.size() != pairs || l.rowStart.size() != n + 1 ||
         l.history0.size() != historyLength(1) || l.history1.size() != historyLength(2))
         throw InputError(where + ": Verlet list arrays of inconsistent lengths");
-    const auto inRange = [](const AlignedVector<std::int32_t>& v, std::size_t end) {
+    const auto inRange = [](const auto& v, std::size_t end) {
         for (std::int32_t k : v)
             if (k < 0 || static_cast<std::size_t>(k) > end) return false;
         return true;

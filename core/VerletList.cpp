@@ -51,9 +51,10 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     const std::size_t n = p.size();
     // The inbound pairs are rebuilt below: free them first, so that the peak of a build
     // (old and new pairs with their history alive together) does not also hold them.
-    AlignedVector<std::int32_t>().swap(inboundPair);
-    AlignedVector<std::int32_t>().swap(inboundStart);
+    AlignedBuffer<std::int32_t>().swap(inboundPair);
+    AlignedBuffer<std::int32_t>().swap(inboundStart);
     double rmax = 0.0;
+#pragma omp parallel for schedule(static) num_threads(threads) reduction(max : rmax)
     for (std::size_t i = 0; i < n; ++i) rmax = std::max(rmax, p.radius[i]);
     usedCells_ = grid_.bin(p.x.data(), p.y.data(), n, box, 2.0 * rmax + skin);
 
@@ -80,7 +81,8 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
 
     // Count, prefix-sum, fill: each row is written by one thread, so the list is the same
     // for any thread count.
-    AlignedVector<std::int32_t> newRowStart(n + 1, 0);  // counts, then their prefix sum
+    AlignedBuffer<std::int32_t> newRowStart(n + 1);  // counts, then their prefix sum
+    newRowStart[0] = 0;
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (std::size_t i = 0; i < n; ++i) {
         std::int32_t c = 0;
@@ -89,7 +91,7 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     }
     for (std::size_t i = 0; i < n; ++i) newRowStart[i + 1] += newRowStart[i];
     const std::size_t pairs = static_cast<std::size_t>(newRowStart[n]);
-    AlignedVector<std::int32_t> newJ(pairs);
+    AlignedBuffer<std::int32_t> newJ(pairs);
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (std::size_t i = 0; i < n; ++i) {
         std::int32_t k = newRowStart[i];
@@ -100,16 +102,16 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
 
     grid_.release();
     {  // the old list lives only for the merge
-        AlignedVector<std::int32_t> oldI, oldJ;
-        AlignedVector<double> oldH0, oldH1;
+        AlignedBuffer<std::int32_t> oldI, oldJ;
+        AlignedBuffer<double> oldH0, oldH1;
         oldI.swap(pairI);
         oldJ.swap(pairJ);
         oldH0.swap(history0);
         oldH1.swap(history1);
         rowStart.swap(newRowStart);
-        AlignedVector<std::int32_t>().swap(newRowStart);  // now the old row starts
+        AlignedBuffer<std::int32_t>().swap(newRowStart);  // now the old row starts
         pairJ.swap(newJ);
-        mergeHistory(oldI, oldJ, oldH0, oldH1);
+        mergeHistory(oldI, oldJ, oldH0, oldH1, threads);
     }
     // The first members follow from the row starts; filled once the old list is freed.
     pairI.resize(pairs);
@@ -117,30 +119,56 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     for (std::size_t i = 0; i < n; ++i)
         std::fill(pairI.begin() + rowStart[i], pairI.begin() + rowStart[i + 1],
                   static_cast<std::int32_t>(i));
-    buildInbound(n);
+    buildInbound(n, threads);
     ++builds_;
 }
 
-void VerletList::mergeHistory(const AlignedVector<std::int32_t>& oldI,
-                              const AlignedVector<std::int32_t>& oldJ,
-                              const AlignedVector<double>& oldH0,
-                              const AlignedVector<double>& oldH1) {
-    // The new pairs are those of rowStart and pairJ (pairI is filled afterwards).
+void VerletList::mergeHistory(const AlignedBuffer<std::int32_t>& oldI,
+                              const AlignedBuffer<std::int32_t>& oldJ,
+                              const AlignedBuffer<double>& oldH0,
+                              const AlignedBuffer<double>& oldH1, int threads) {
+    // The new pairs are those of rowStart and pairJ (pairI is filled afterwards). Every
+    // history entry is written below: the carried value or 0.
     const std::size_t pairs = pairJ.size();
-    history0.assign(historyComponents_ >= 1 ? pairs : 0, 0.0);
-    history1.assign(historyComponents_ >= 2 ? pairs : 0, 0.0);
-    if (historyComponents_ == 0 || oldH0.empty()) return;
-    std::size_t o = 0;
-    const std::size_t n = rowStart.size() - 1;
-    for (std::size_t i = 0; i < n; ++i) {
-        const auto first = static_cast<std::size_t>(rowStart[i]);
-        const auto last = static_cast<std::size_t>(rowStart[i + 1]);
-        for (std::size_t k = first; k < last; ++k) {
-            const std::uint64_t key = pairKey(static_cast<std::int32_t>(i), pairJ[k]);
-            while (o < oldI.size() && pairKey(oldI[o], oldJ[o]) < key) ++o;
-            if (o < oldI.size() && pairKey(oldI[o], oldJ[o]) == key) {
-                history0[k] = oldH0[o];
-                if (historyComponents_ >= 2 && !oldH1.empty()) history1[k] = oldH1[o];
+    history0.resize(historyComponents_ >= 1 ? pairs : 0);
+    history1.resize(historyComponents_ >= 2 ? pairs : 0);
+    if (historyComponents_ == 0) return;
+    const bool carry0 = !oldH0.empty(), carry1 = historyComponents_ >= 2 && !oldH1.empty();
+    const std::size_t n = rowStart.size() - 1, oldPairs = oldI.size();
+    auto oldKey = [&](std::size_t o) { return pairKey(oldI[o], oldJ[o]); };
+    // Blocks of rows merge independently: each finds its first old pair by bisection (the
+    // old list is sorted by key too), then walks both lists in step.
+    constexpr std::size_t kRows = 4096;
+    const std::size_t blocks = (n + kRows - 1) / kRows;
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::size_t b = 0; b < blocks; ++b) {
+        const std::size_t i0 = b * kRows, i1 = std::min(n, i0 + kRows);
+        std::size_t o = 0;
+        if (carry0) {
+            const std::uint64_t first = pairKey(static_cast<std::int32_t>(i0), 0);
+            std::size_t hi = oldPairs;
+            while (o < hi) {
+                const std::size_t mid = o + (hi - o) / 2;
+                if (oldKey(mid) < first)
+                    o = mid + 1;
+                else
+                    hi = mid;
+            }
+        }
+        for (std::size_t i = i0; i < i1; ++i) {
+            const auto last = static_cast<std::size_t>(rowStart[i + 1]);
+            for (auto k = static_cast<std::size_t>(rowStart[i]); k < last; ++k) {
+                double h0 = 0.0, h1 = 0.0;
+                if (carry0) {
+                    const std::uint64_t key = pairKey(static_cast<std::int32_t>(i), pairJ[k]);
+                    while (o < oldPairs && oldKey(o) < key) ++o;
+                    if (o < oldPairs && oldKey(o) == key) {
+                        h0 = oldH0[o];
+                        if (carry1) h1 = oldH1[o];
+                    }
+                }
+                history0[k] = h0;
+                if (historyComponents_ >= 2) history1[k] = h1;
             }
         }
     }
@@ -151,29 +179,44 @@ std::size_t VerletList::forceChunkSize(std::size_t n) {
     return std::max<std::size_t>(512, 8 * rows);
 }
 
-void VerletList::buildInbound(std::size_t n) {
+void VerletList::buildInbound(std::size_t n, int threads) {
     const std::size_t size = forceChunkSize(n);
     const std::size_t chunks = std::max<std::size_t>(1, (n + size - 1) / size);
-    inboundStart.assign(chunks + 1, 0);
     // Pair k of row i crosses into a later chunk exactly when pairJ[k] >= the end of i's
     // chunk (j > i): one comparison per pair, a division only for the few that cross.
-    auto forEachCrossing = [&](auto&& visit) {
-        for (std::size_t i = 0; i < n; ++i) {
-            const std::size_t chunkEnd = (i / size + 1) * size;
-            for (auto k = static_cast<std::size_t>(rowStart[i]);
-                 k < static_cast<std::size_t>(rowStart[i + 1]); ++k) {
-                const auto j = static_cast<std::size_t>(pairJ[k]);
-                if (j >= chunkEnd) visit(k, j / size);
-            }
+    // Each source chunk is walked by one thread, in pair order.
+    auto forEachCrossing = [&](std::size_t c, auto&& visit) {
+        const std::size_t chunkEnd = std::min(n, (c + 1) * size);
+        const auto last = static_cast<std::size_t>(rowStart[chunkEnd]);
+        for (auto k = static_cast<std::size_t>(rowStart[c * size]); k < last; ++k) {
+            const auto j = static_cast<std::size_t>(pairJ[k]);
+            if (j >= chunkEnd) visit(k, j / size);
         }
     };
-    forEachCrossing([&](std::size_t, std::size_t cj) { ++inboundStart[cj + 1]; });
-    for (std::size_t c = 0; c < chunks; ++c) inboundStart[c + 1] += inboundStart[c];
-    inboundPair.resize(static_cast<std::size_t>(inboundStart[chunks]));
-    std::vector<std::int32_t> fill(inboundStart.begin(), inboundStart.end() - 1);
-    forEachCrossing([&](std::size_t k, std::size_t cj) {
-        inboundPair[static_cast<std::size_t>(fill[cj]++)] = static_cast<std::int32_t>(k);
-    });
+    // crossings[c * chunks + d]: pairs of chunk c's rows whose second member is in chunk d;
+    // then, over d and c in order, where chunk c's share of d's inbound list starts.
+    std::vector<std::int32_t> crossings(chunks * chunks, 0);
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::size_t c = 0; c < chunks; ++c)
+        forEachCrossing(c, [&](std::size_t, std::size_t d) { ++crossings[c * chunks + d]; });
+    inboundStart.resize(chunks + 1);
+    std::int32_t total = 0;
+    for (std::size_t d = 0; d < chunks; ++d) {
+        inboundStart[d] = total;
+        for (std::size_t c = 0; c < chunks; ++c) {
+            const std::int32_t count = crossings[c * chunks + d];
+            crossings[c * chunks + d] = total;
+            total += count;
+        }
+    }
+    inboundStart[chunks] = total;
+    inboundPair.resize(static_cast<std::size_t>(total));
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::size_t c = 0; c < chunks; ++c)
+        forEachCrossing(c, [&](std::size_t k, std::size_t d) {
+            inboundPair[static_cast<std::size_t>(crossings[c * chunks + d]++)] =
+                static_cast<std::int32_t>(k);
+        });
 }
 
 void VerletList::relabel(std::span<const std::int32_t> order) {
@@ -183,7 +226,7 @@ void VerletList::relabel(std::span<const std::int32_t> order) {
     const std::size_t pairs = pairI.size();
     // 4 + 8 + 1 bytes per pair on top of the list: a relabel happens at the peak of a build.
     std::vector<std::uint32_t> perm(pairs);
-    AlignedVector<std::int32_t> a(pairs), b(pairs);
+    AlignedBuffer<std::int32_t> a(pairs), b(pairs);
     std::vector<std::int8_t> flip(pairs, 0);
     for (std::size_t k = 0; k < pairs; ++k) {
         const std::int32_t i = newSlot[static_cast<std::size_t>(pairI[k])];
@@ -199,7 +242,7 @@ void VerletList::relabel(std::span<const std::int32_t> order) {
     std::sort(perm.begin(), perm.end(), [&](std::uint32_t u, std::uint32_t v) {
         return pairKey(a[u], b[u]) < pairKey(a[v], b[v]);
     });
-    AlignedVector<double> h0(history0.size()), h1(history1.size());
+    AlignedBuffer<double> h0(history0.size()), h1(history1.size());
     for (std::size_t k = 0; k < pairs; ++k) {
         const std::size_t o = perm[k];
         pairI[k] = a[o];

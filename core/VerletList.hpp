@@ -44,22 +44,23 @@ class VerletList {
     static std::size_t forceChunkSize(std::size_t n);
 
     // Recomputes the inbound pairs from rowStart and pairJ (after a build or a restore).
-    void buildInbound(std::size_t n);
+    void buildInbound(std::size_t n, int threads = 1);
     std::int64_t builds() const { return builds_; }
     bool usedCells() const { return usedCells_; }
 
-    AlignedVector<std::int32_t> rowStart;  // pairs of row i: [rowStart[i], rowStart[i+1])
-    AlignedVector<std::int32_t> pairI, pairJ;
+    // AlignedBuffer: a build writes every element itself, in parallel (AlignedVector.hpp).
+    AlignedBuffer<std::int32_t> rowStart;  // pairs of row i: [rowStart[i], rowStart[i+1])
+    AlignedBuffer<std::int32_t> pairI, pairJ;
     // Pairs k with pairJ[k] in chunk c and pairI[k] in an earlier one, ascending:
     // inboundPair[inboundStart[c] .. inboundStart[c + 1]).
-    AlignedVector<std::int32_t> inboundStart, inboundPair;
-    AlignedVector<double> history0, history1;
+    AlignedBuffer<std::int32_t> inboundStart, inboundPair;
+    AlignedBuffer<double> history0, history1;
 
   private:
     friend struct EngineCheckpointAccess;  // core/EngineCheckpoint.cpp saves and restores
-    void mergeHistory(const AlignedVector<std::int32_t>& oldI,
-                      const AlignedVector<std::int32_t>& oldJ, const AlignedVector<double>& oldH0,
-                      const AlignedVector<double>& oldH1);
+    void mergeHistory(const AlignedBuffer<std::int32_t>& oldI,
+                      const AlignedBuffer<std::int32_t>& oldJ, const AlignedBuffer<double>& oldH0,
+                      const AlignedBuffer<double>& oldH1, int threads);
 
     CellGrid grid_;
     int historyComponents_ = 0;

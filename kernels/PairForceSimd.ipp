@@ -65,6 +65,35 @@ struct FirstMembers {
 #endif
 };
 
+// 1/sqrt(q), 0 where q = 0 (coincident centres: no direction). On AVX-512 a 14-bit
+// estimate and two Newton steps, within ~2 ulps (the sqrt and the division it replaces
+// share one unit that takes ~30 cycles per 8 pairs; the comparison scene runs 3-4%
+// faster); elsewhere the correctly rounded one.
+inline Batch inverseSqrt(const Batch& q) {
+    const Batch zero(0.0);
+#if defined(__AVX512F__)
+    const __m512d half = _mm512_mul_pd(_mm512_set1_pd(0.5), q), threeHalves = _mm512_set1_pd(1.5);
+    __m512d y = _mm512_rsqrt14_pd(q);
+    for (int step = 0; step < 2; ++step)  // y (3/2 - q y^2 / 2)
+        y = _mm512_mul_pd(y, _mm512_fnmadd_pd(_mm512_mul_pd(half, y), y, threeHalves));
+    return xsimd::select(q > zero, Batch(y), zero);
+#else
+    return xsimd::select(q > zero, Batch(1.0) / xsimd::sqrt(q), zero);
+#endif
+}
+
+// sqrt(q) from y = 1/sqrt(q): q y, within ~3 ulps on AVX-512. The overlap R_i + R_j - r
+// then carries ~3 ulps of r, ~1e-13 of a 1% overlap: far below the history's round-off,
+// and inside KernelAgreementTest's tolerance (a correcting Newton step cost 2 of the 4%).
+inline Batch sqrtFrom(const Batch& q, const Batch& y) {
+#if defined(__AVX512F__)
+    return q * y;
+#else
+    (void)y;
+    return xsimd::sqrt(q);
+#endif
+}
+
 // Loads W consecutive pair values; lanes past `valid` repeat the last valid one.
 inline Batch loadPairs(const double* p, std::size_t k, std::size_t valid) {
     if (valid == W) return Batch::load_unaligned(p + k);
@@ -125,8 +154,8 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
         const Batch rsq = dx * dx + dy * dy;
         const Batch radsum = ri + rj;
         const auto touch = rsq < radsum * radsum;
-        const Batch r = xsimd::sqrt(rsq);
-        const Batch rinv = xsimd::select(r > zero, one / r, zero);
+        const Batch rinv = simd::inverseSqrt(rsq);
+        const Batch r = simd::sqrtFrom(rsq, rinv);
         const Batch enx = dx * rinv, eny = dy * rinv;
         const Batch delta = radsum - r;
 

@@ -116,9 +116,9 @@ void Engine::rebuildList() {
 }
 
 void Engine::releaseScratch() {
-    AlignedVector<double>().swap(pairFx_);
-    AlignedVector<double>().swap(pairFy_);
-    AlignedVector<double>().swap(pairTq_);
+    AlignedBuffer<double>().swap(pairFx_);
+    AlignedBuffer<double>().swap(pairFy_);
+    AlignedBuffer<double>().swap(pairTq_);
     sortGrid_.release();
 }
 

@@ -85,7 +85,9 @@ class Engine {
     KernelSet kernels_{};
     VerletList list_;
     CellGrid sortGrid_;
-    AlignedVector<double> pairFx_, pairFy_, pairTq_;
+    // Written in full by every force evaluation (a kernel writes tq whenever rotation is
+    // on): no zero-fill at each rebuild.
+    AlignedBuffer<double> pairFx_, pairFy_, pairTq_;
     std::vector<PairBlockSums> blockSums_;
     std::array<double, 2> pendingScale_{1.0, 1.0};  // remap owed by the next kick-drift
     bool velocitiesAhead_ = false;      // the last force pass also gave the next first half kick

@@ -1,6 +1,9 @@
 #pragma once
 // std::vector with 64-byte aligned storage: SIMD loads of particle and pair arrays start on
-// a cache line, and a false-sharing boundary never splits a SIMD batch.
+// a cache line, and a false-sharing boundary never splits a SIMD batch. Large arrays get
+// huge pages (below).
+#include <sys/mman.h>
+
 #include <cstddef>
 #include <new>
 #include <type_traits>
@@ -11,6 +14,17 @@ namespace grains {
 
 inline constexpr std::size_t kCacheLine = 64;
 
+// Arrays of at least 2 MiB start on a 2 MiB boundary and their whole 2 MiB pages are
+// offered to the kernel as transparent huge pages (Debian's default is "on request"): a
+// step walks ~25 such arrays at once and gathers from several, and with 4 KiB pages their
+// translations miss the TLB. 409,600 and 1,638,400 disks at rest: 6% and 8% faster per
+// step; the resident size is unchanged (the partial last page keeps small pages).
+inline constexpr std::size_t kHugePage = std::size_t{2} << 20;
+
+inline std::align_val_t alignmentFor(std::size_t bytes) {
+    return std::align_val_t{bytes >= kHugePage ? kHugePage : kCacheLine};
+}
+
 template <class T>
 struct AlignedAllocator {
     using value_type = T;
@@ -18,10 +32,15 @@ struct AlignedAllocator {
     template <class U>
     AlignedAllocator(const AlignedAllocator<U>&) noexcept {}
     T* allocate(std::size_t n) {
-        return static_cast<T*>(::operator new (n * sizeof(T), std::align_val_t{kCacheLine}));
+        const std::size_t bytes = n * sizeof(T);
+        void* p = ::operator new(bytes, alignmentFor(bytes));
+#if defined(MADV_HUGEPAGE)
+        if (bytes >= kHugePage) madvise(p, bytes & ~(kHugePage - 1), MADV_HUGEPAGE);
+#endif
+        return static_cast<T*>(p);
     }
-    void deallocate(T* p, std::size_t) noexcept {
-        ::operator delete (p, std::align_val_t{kCacheLine});
+    void deallocate(T* p, std::size_t n) noexcept {
+        ::operator delete(p, alignmentFor(n * sizeof(T)));
     }
     template <class U>
     bool operator==(const AlignedAllocator<U>&) const noexcept {

@@ -77,9 +77,8 @@ void Engine::rebuildList() {
                        " is smaller than twice the list range " + std::to_string(listRange) +
                        " (2 R_max + skin): a disk would meet its own periodic image; likely "
                        "cause: a strain too large for this few particles");
-        // Elementwise, so any split gives the same bits.
 #pragma omp parallel for schedule(static) num_threads(settings_.threads)
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = 0; i < n; ++i) {  // elementwise: any split gives the same bits
         const double sx = std::floor(p_.x[i] / box_.lx), sy = std::floor(p_.y[i] / box_.ly);
         if (sx != 0.0) {
             p_.x[i] -= sx * box_.lx;

@@ -75,14 +75,16 @@ target_compile_features(grains_engine PUBLIC cxx_std_20)
 add_dependencies(grains_engine grains_git_commit)
 target_include_directories(grains_engine PRIVATE ${CMAKE_BINARY_DIR}/generated)
 # GCC 12 reports the deliberately undefined registers of its own AVX-512 intrinsics
-# (_mm512_undefined_pd) as uninitialised once they are inlined into the SIMD kernels.
+# (_mm512_undefined_pd) as uninitialised once they are inlined into the SIMD kernels and
+# the force pass's gathers.
 set_source_files_properties(kernels/PairForceSimdSeed.cpp kernels/PairForceSimdLammps.cpp
   PROPERTIES COMPILE_OPTIONS "-Wno-uninitialized;-Wno-maybe-uninitialized")
 # The integrator writes its FMAs out so that its results do not depend on where the
 # compiler fuses a * b + c; GCC's C++ default (-ffp-contract=fast) would still re-fuse
 # them (fma(dt, v, x s) became fma(x, s, dt v)), and a step's bits then depended on
 # whether the box remap ran inside kick-drift or before it.
-set_source_files_properties(kernels/Integrator.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+set_source_files_properties(kernels/Integrator.cpp PROPERTIES COMPILE_OPTIONS
+  "-ffp-contract=off;-Wno-uninitialized;-Wno-maybe-uninitialized")
 include(GNUInstallDirs)
 target_include_directories(grains_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}>
                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/grains>)

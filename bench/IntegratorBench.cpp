@@ -29,7 +29,8 @@ struct Setup {
         p = engine.particles();
         list = engine.list();
         const std::size_t pairs = list.pairCount();
-        fx.resize(pairs), fy.resize(pairs), tq.resize(pairs);
+        // One more, 0, for the gather table's padding (as the engine's pair arrays).
+        fx.assign(pairs + 1, 0.0), fy.assign(pairs + 1, 0.0), tq.assign(pairs + 1, 0.0);
         const PairInputs in{list.pairI.data(), list.pairJ.data(), pairs,           p.x.data(),
                             p.y.data(),        p.vx.data(),       p.vy.data(),     p.omega.data(),
                             p.radius.data(),   p.mass.data(),     engine.box().lx, engine.box().ly,
@@ -87,11 +88,8 @@ void sumForcesBench(benchmark::State& state, std::int64_t n, int threads) {
     VerletList& l = s.list;
     const double dt = s.engine.settings().contact.dt;
     std::vector<double> kinetic(2 * l.forceChunkCount());
-    ForceSumArgs a{l.rowStart.data(),
-                   l.pairI.data(),
-                   l.pairJ.data(),
-                   l.inboundStart.data(),
-                   l.inboundPair.data(),
+    ForceSumArgs a{l.gatherStart.data(),
+                   l.gatherSlots.data(),
                    s.fx.data(),
                    s.fy.data(),
                    s.tq.data(),

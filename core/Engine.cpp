@@ -108,10 +108,15 @@ void Engine::rebuildList() {
 #pragma omp parallel for schedule(static) num_threads(settings_.threads)
     for (std::size_t i = 0; i < n; ++i) p_.xBuild[i] = p_.x[i], p_.yBuild[i] = p_.y[i];
     boxAtBuild_ = box_;
+    sizePairScratch();
+}
+
+void Engine::sizePairScratch() {
     const std::size_t pairs = list_.pairCount();
-    pairFx_.resize(pairs);
-    pairFy_.resize(pairs);
-    pairTq_.resize(pairs);
+    for (auto* a : {&pairFx_, &pairFy_, &pairTq_}) {
+        a->resize(pairs + 1);
+        (*a)[pairs] = 0.0;
+    }
 }
 
 void Engine::releaseScratch() {
@@ -123,11 +128,7 @@ void Engine::releaseScratch() {
 
 void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead) {
     const std::size_t pairs = list_.pairCount();
-    if (pairFx_.size() != pairs) {  // after releaseScratch()
-        pairFx_.resize(pairs);
-        pairFy_.resize(pairs);
-        pairTq_.resize(pairs);
-    }
+    if (pairFx_.size() != pairs + 1) sizePairScratch();  // after releaseScratch()
     const PairInputs in{list_.pairI.data(), list_.pairJ.data(), pairs,        p_.x.data(),
                         p_.y.data(),        p_.vx.data(),       p_.vy.data(), p_.omega.data(),
                         p_.radius.data(),   p_.mass.data(),     box_.lx,      box_.ly,
@@ -153,11 +154,8 @@ void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead) {
     const std::size_t n = p_.size();
     const std::size_t chunks = list_.forceChunkCount();
     chunkKinetic_.assign(2 * chunks, 0.0);
-    const ForceSumArgs fa{list_.rowStart.data(),
-                          list_.pairI.data(),
-                          list_.pairJ.data(),
-                          list_.inboundStart.data(),
-                          list_.inboundPair.data(),
+    const ForceSumArgs fa{list_.gatherStart.data(),
+                          list_.gatherSlots.data(),
                           pairFx_.data(),
                           pairFy_.data(),
                           pairTq_.data(),

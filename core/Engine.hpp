@@ -85,9 +85,11 @@ class Engine {
     KernelSet kernels_{};
     VerletList list_;
     CellGrid sortGrid_;
-    // Written in full by every force evaluation (a kernel writes tq whenever rotation is
-    // on): no zero-fill at each rebuild.
+    // One entry per listed pair, written in full by every force evaluation (a kernel writes
+    // tq whenever rotation is on): no zero-fill at each rebuild. One more, always 0, that
+    // the gather table's padding points at.
     AlignedBuffer<double> pairFx_, pairFy_, pairTq_;
+    void sizePairScratch();
     std::vector<PairBlockSums> blockSums_;
     std::array<double, 2> pendingScale_{1.0, 1.0};  // remap owed by the next kick-drift
     bool velocitiesAhead_ = false;      // the last force pass also gave the next first half kick

@@ -237,10 +237,8 @@ Engine EngineCheckpointAccess::restore(const Hdf5File& f, const std::string& g,
     if (!inRange(l.pairI, n - 1) || !inRange(l.pairJ, n - 1) || !inRange(l.rowStart, pairs) ||
         !inRange(e.p_.id, n - 1))
         throw InputError(where + ": Verlet list or particle ids out of range");
-    l.buildInbound(n);  // derived from the pairs, not saved
-    e.pairFx_.resize(pairs);
-    e.pairFy_.resize(pairs);
-    e.pairTq_.resize(pairs);
+    l.buildGatherTable(n);  // derived from the pairs, not saved
+    e.sizePairScratch();
     return e;
 }
 

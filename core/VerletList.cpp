@@ -49,10 +49,10 @@ void VerletList::setHistoryComponents(int components) {
 
 void VerletList::build(const ParticleStore& p, const Box& box, double skin, int threads) {
     const std::size_t n = p.size();
-    // The inbound pairs are rebuilt below: free them first, so that the peak of a build
-    // (old and new pairs with their history alive together) does not also hold them.
-    AlignedBuffer<std::int32_t>().swap(inboundPair);
-    AlignedBuffer<std::int32_t>().swap(inboundStart);
+    // The gather table is rebuilt below: free it first, so that the peak of a build (old
+    // and new pairs with their history alive together) does not also hold it.
+    AlignedBuffer<std::int32_t>().swap(gatherSlots);
+    AlignedBuffer<std::int32_t>().swap(gatherStart);
     double rmax = 0.0;
 #pragma omp parallel for schedule(static) num_threads(threads) reduction(max : rmax)
     for (std::size_t i = 0; i < n; ++i) rmax = std::max(rmax, p.radius[i]);
@@ -119,7 +119,7 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     for (std::size_t i = 0; i < n; ++i)
         std::fill(pairI.begin() + rowStart[i], pairI.begin() + rowStart[i + 1],
                   static_cast<std::int32_t>(i));
-    buildInbound(n, threads);
+    buildGatherTable(n, threads);
     ++builds_;
 }
 
@@ -176,30 +176,32 @@ void VerletList::mergeHistory(const AlignedBuffer<std::int32_t>& oldI,
 
 std::size_t VerletList::forceChunkSize(std::size_t n) {
     const auto rows = static_cast<std::size_t>(std::ceil(std::sqrt(static_cast<double>(n))));
-    return std::max<std::size_t>(512, 8 * rows);
+    return std::max<std::size_t>(512, 8 * rows);  // 8 rows: a multiple of kGatherLanes
 }
 
-void VerletList::buildInbound(std::size_t n, int threads) {
+void VerletList::buildGatherTable(std::size_t n, int threads) {
+    constexpr std::size_t L = kGatherLanes;
     const std::size_t size = forceChunkSize(n);
     const std::size_t chunks = std::max<std::size_t>(1, (n + size - 1) / size);
-    // Pair k of row i crosses into a later chunk exactly when pairJ[k] >= the end of i's
-    // chunk (j > i): one comparison per pair, a division only for the few that cross.
-    // Each source chunk is walked by one thread, in pair order.
+    const std::size_t blocks = (n + L - 1) / L, pairs = pairJ.size();
+    // Each chunk of particles fills its own blocks, one thread per chunk. The pairs whose
+    // second member j lies in the chunk are its own rows' pairs with j before the chunk's
+    // end, and pairs of earlier chunks' rows (j > i): these crossings are few, because
+    // particles are sorted along cell rows, and are collected first, per source chunk with
+    // a chunks x chunks table of offsets, in pair order.
     auto forEachCrossing = [&](std::size_t c, auto&& visit) {
         const std::size_t chunkEnd = std::min(n, (c + 1) * size);
         const auto last = static_cast<std::size_t>(rowStart[chunkEnd]);
         for (auto k = static_cast<std::size_t>(rowStart[c * size]); k < last; ++k) {
             const auto j = static_cast<std::size_t>(pairJ[k]);
-            if (j >= chunkEnd) visit(k, j / size);
+            if (j >= chunkEnd) visit(k, j / size);  // one division per crossing only
         }
     };
-    // crossings[c * chunks + d]: pairs of chunk c's rows whose second member is in chunk d;
-    // then, over d and c in order, where chunk c's share of d's inbound list starts.
     std::vector<std::int32_t> crossings(chunks * chunks, 0);
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (std::size_t c = 0; c < chunks; ++c)
         forEachCrossing(c, [&](std::size_t, std::size_t d) { ++crossings[c * chunks + d]; });
-    inboundStart.resize(chunks + 1);
+    std::vector<std::int32_t> inboundStart(chunks + 1);
     std::int32_t total = 0;
     for (std::size_t d = 0; d < chunks; ++d) {
         inboundStart[d] = total;
@@ -210,13 +212,66 @@ void VerletList::buildInbound(std::size_t n, int threads) {
         }
     }
     inboundStart[chunks] = total;
-    inboundPair.resize(static_cast<std::size_t>(total));
+    std::vector<std::int32_t> inbound(static_cast<std::size_t>(total));
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (std::size_t c = 0; c < chunks; ++c)
         forEachCrossing(c, [&](std::size_t k, std::size_t d) {
-            inboundPair[static_cast<std::size_t>(crossings[c * chunks + d]++)] =
+            inbound[static_cast<std::size_t>(crossings[c * chunks + d]++)] =
                 static_cast<std::int32_t>(k);
         });
+
+    // The pairs chunk c's particles sum as second members, in pair order: the crossings
+    // (from earlier rows) and then its own rows' pairs.
+    auto forEachInbound = [&](std::size_t c, auto&& visit) {
+        const std::size_t chunkEnd = std::min(n, (c + 1) * size);
+        for (auto m = static_cast<std::size_t>(inboundStart[c]);
+             m < static_cast<std::size_t>(inboundStart[c + 1]); ++m) {
+            const auto k = static_cast<std::size_t>(inbound[m]);
+            visit(k, static_cast<std::size_t>(pairJ[k]));
+        }
+        const auto last = static_cast<std::size_t>(rowStart[chunkEnd]);
+        for (auto k = static_cast<std::size_t>(rowStart[c * size]); k < last; ++k) {
+            const auto j = static_cast<std::size_t>(pairJ[k]);
+            if (j < chunkEnd) visit(k, j);
+        }
+    };
+    // Slots per particle, then per block (its busiest lane), then their prefix sum.
+    std::vector<std::int32_t> cursor(n);
+    gatherStart.resize(blocks + 1);
+    gatherStart[0] = 0;
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::size_t c = 0; c < chunks; ++c) {
+        const std::size_t begin = c * size, end = std::min(n, begin + size);
+        for (std::size_t i = begin; i < end; ++i) cursor[i] = rowStart[i + 1] - rowStart[i];
+        forEachInbound(c, [&](std::size_t, std::size_t j) { ++cursor[j]; });
+        for (std::size_t b = begin / L; b * L < end; ++b) {
+            std::int32_t busiest = 0;
+            for (std::size_t i = b * L; i < std::min(end, (b + 1) * L); ++i)
+                busiest = std::max(busiest, cursor[i]);
+            gatherStart[b + 1] = busiest;
+        }
+    }
+    for (std::size_t b = 0; b < blocks; ++b) gatherStart[b + 1] += gatherStart[b];
+    gatherSlots.resize(L * static_cast<std::size_t>(gatherStart[blocks]));
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::size_t c = 0; c < chunks; ++c) {
+        const std::size_t begin = c * size, end = std::min(n, begin + size);
+        std::fill(
+            gatherSlots.begin() + static_cast<std::ptrdiff_t>(L) * gatherStart[begin / L],
+            gatherSlots.begin() + static_cast<std::ptrdiff_t>(L) * gatherStart[(end + L - 1) / L],
+            static_cast<std::int32_t>(pairs));
+        auto put = [&](std::size_t i, std::int32_t entry) {
+            const auto slot = static_cast<std::size_t>(gatherStart[i / L] + cursor[i]++);
+            gatherSlots[L * slot + i % L] = entry;
+        };
+        for (std::size_t i = begin; i < end; ++i) {
+            cursor[i] = 0;
+            for (std::int32_t k = rowStart[i]; k < rowStart[i + 1]; ++k) put(i, k);
+        }
+        forEachInbound(c, [&](std::size_t k, std::size_t j) {
+            put(j, static_cast<std::int32_t>(k) | kSecondMember);
+        });
+    }
 }
 
 void VerletList::relabel(std::span<const std::int32_t> order) {
@@ -253,7 +308,7 @@ void VerletList::relabel(std::span<const std::int32_t> order) {
     }
     history0.swap(h0);
     history1.swap(h1);
-    // rowStart and the inbound pairs are stale until the next build, which the engine
+    // rowStart and the gather table are stale until the next build, which the engine
     // does right away.
 }
 

@@ -3,11 +3,12 @@
 // slot per listed pair. Pairs are sorted by (i, j), so a rebuild carries the history over
 // by merging the old and the new sorted keys: O(pairs), never a search.
 //
-// Forces are summed in fixed chunks of consecutive particles (forceChunkSize(), a function
-// of N only): chunk c owns its particles' sums and adds, in pair order, its own rows and
-// then the pairs of earlier chunks whose second member it owns (its inbound pairs). Each
-// sum is written by one chunk in one order: bitwise the same result for any thread count.
-// Particles are sorted along cell rows, so a chunk is a band and few pairs cross bands.
+// Each particle's force is gathered, not scattered: the gather table lists, per particle,
+// the pairs it sums (its own row, then the pairs whose second member it is, each in pair
+// order). Every sum is written once, in one order, by whichever thread owns the particle:
+// bitwise the same result for any thread count. The force pass hands out fixed chunks of
+// consecutive particles (forceChunkSize(), a function of N only) and sums the kinetic
+// stress per chunk.
 #include <cstdint>
 #include <span>
 
@@ -35,25 +36,33 @@ class VerletList {
     std::size_t pairCount() const { return pairI.size(); }
     std::size_t particleCount() const { return rowStart.empty() ? 0 : rowStart.size() - 1; }
     std::size_t forceChunkCount() const {
-        return inboundStart.empty() ? 0 : inboundStart.size() - 1;
+        const std::size_t n = particleCount(), size = forceChunkSize(n);
+        return (n + size - 1) / size;
     }
 
-    // Chunk c holds particles [c S, min(n, (c + 1) S)). S grows with the band width
-    // sqrt(N) so that a chunk spans about 8 rows of particles (few inbound pairs), with a
-    // floor that keeps the per-chunk overhead small.
+    // Chunk c holds particles [c S, min(n, (c + 1) S)). S, a multiple of kGatherLanes, grows
+    // with the band width sqrt(N) so that a chunk spans about 8 rows of particles (few pairs
+    // reach outside it while the gather table is built), with a floor that keeps the
+    // per-chunk overhead small.
     static std::size_t forceChunkSize(std::size_t n);
 
-    // Recomputes the inbound pairs from rowStart and pairJ (after a build or a restore).
-    void buildInbound(std::size_t n, int threads = 1);
+    // Recomputes the gather table from rowStart and pairJ (after a build or a restore).
+    void buildGatherTable(std::size_t n, int threads = 1);
     std::int64_t builds() const { return builds_; }
     bool usedCells() const { return usedCells_; }
 
     // AlignedBuffer: a build writes every element itself, in parallel (AlignedVector.hpp).
     AlignedBuffer<std::int32_t> rowStart;  // pairs of row i: [rowStart[i], rowStart[i+1])
     AlignedBuffer<std::int32_t> pairI, pairJ;
-    // Pairs k with pairJ[k] in chunk c and pairI[k] in an earlier one, ascending:
-    // inboundPair[inboundStart[c] .. inboundStart[c + 1]).
-    AlignedBuffer<std::int32_t> inboundStart, inboundPair;
+    // The gather table, in blocks of kGatherLanes consecutive particles: particle i sums
+    // the pairs gatherSlots[kGatherLanes s + i % kGatherLanes] for s in
+    // [gatherStart[b], gatherStart[b + 1]), b = i / kGatherLanes: its own row, then the
+    // pairs whose second member it is, marked by kSecondMember, then padding, the index
+    // pairCount() (the force arrays hold a zero there). A block has as many slots as its
+    // busiest particle needs: one SIMD gather per slot and field sums a whole block.
+    static constexpr std::size_t kGatherLanes = 8;
+    static constexpr std::int32_t kSecondMember = INT32_MIN;  // the sign bit
+    AlignedBuffer<std::int32_t> gatherStart, gatherSlots;
     AlignedBuffer<double> history0, history1;
 
   private:

@@ -100,6 +100,59 @@ double kickDriftLoop(const KickDriftArgs& a, std::size_t begin, std::size_t end)
     return maxTail;
 }
 
+// Sums the pair forces of particles [begin, end) (begin a multiple of 8) from the gather
+// table into fx, fy and (with rotation) torque: per block of 8, one gather per slot and
+// field, a first member adding the pair's force and a second member subtracting it. Lanes
+// run the same adds in the same order on any SIMD width: x + (-y) is x - y exactly.
+template <bool Rotation>
+void sumGatheredForces(const ForceSumArgs& a, std::size_t begin, std::size_t end) {
+    constexpr std::size_t L = 8;  // VerletList::kGatherLanes
+    for (std::size_t b = begin / L; b * L < end; ++b) {
+        const std::size_t first = b * L, lanes = std::min(L, end - first);
+        const auto s0 = static_cast<std::size_t>(a.gatherStart[b]);
+        const auto s1 = static_cast<std::size_t>(a.gatherStart[b + 1]);
+#if defined(__AVX512F__)
+        __m512d sx = _mm512_setzero_pd(), sy = sx, st = sx;
+        const __m256i index = _mm256_set1_epi32(0x7fffffff);
+        const __m512i signBit = _mm512_set1_epi64(INT64_MIN);
+        for (std::size_t s = s0; s < s1; ++s) {
+            const __m256i entry =
+                _mm256_load_si256(reinterpret_cast<const __m256i*>(a.gatherSlots + L * s));
+            const __m256i k = _mm256_and_si256(entry, index);
+            // Sign-extended, the entry's sign bit is the top bit of its 64-bit lane.
+            const __m512d flip =
+                _mm512_castsi512_pd(_mm512_and_si512(_mm512_cvtepi32_epi64(entry), signBit));
+            sx = _mm512_add_pd(sx, _mm512_xor_pd(_mm512_i32gather_pd(k, a.pairFx, 8), flip));
+            sy = _mm512_add_pd(sy, _mm512_xor_pd(_mm512_i32gather_pd(k, a.pairFy, 8), flip));
+            if constexpr (Rotation) st = _mm512_add_pd(st, _mm512_i32gather_pd(k, a.pairTq, 8));
+        }
+        const auto store = static_cast<__mmask8>((1u << lanes) - 1u);
+        _mm512_mask_storeu_pd(a.fx + first, store, sx);
+        _mm512_mask_storeu_pd(a.fy + first, store, sy);
+        if constexpr (Rotation) _mm512_mask_storeu_pd(a.torque + first, store, st);
+#else
+        for (std::size_t l = 0; l < lanes; ++l) {
+            double sx = 0.0, sy = 0.0, st = 0.0;
+            for (std::size_t s = s0; s < s1; ++s) {
+                const std::int32_t entry = a.gatherSlots[L * s + l];
+                const auto k = static_cast<std::size_t>(entry & 0x7fffffff);
+                if (entry < 0) {
+                    sx -= a.pairFx[k];
+                    sy -= a.pairFy[k];
+                } else {
+                    sx += a.pairFx[k];
+                    sy += a.pairFy[k];
+                }
+                if constexpr (Rotation) st += a.pairTq[k];
+            }
+            a.fx[first + l] = sx;
+            a.fy[first + l] = sy;
+            if constexpr (Rotation) a.torque[first + l] = st;
+        }
+#endif
+    }
+}
+
 }  // namespace
 
 template <bool Rotation>
@@ -118,43 +171,7 @@ void sumForcesAndKick(const ForceSumArgs& a, std::size_t chunk) {
     double* const fx = a.fx;
     double* const fy = a.fy;
     double* const tq = a.torque;  // the sum of e_n x F_t until the end
-    for (std::size_t i = begin; i < end; ++i) {
-        fx[i] = 0.0;
-        fy[i] = 0.0;
-        if constexpr (Rotation) tq[i] = 0.0;
-    }
-    const std::int32_t* const pairI = a.pairI;
-    const std::int32_t* const pairJ = a.pairJ;
-    const double* const pfx = a.pairFx;
-    const double* const pfy = a.pairFy;
-    const double* const ptq = a.pairTq;
-    // One flat loop over the chunk's pairs, not a loop of a few iterations per particle
-    // whose exit the branch predictor misses (that made this pass 1.7x slower). A second
-    // member owned by a later chunk is written to a sink, selected without a branch.
-    double sinkX = 0.0, sinkY = 0.0, sinkT = 0.0;
-    const auto pairEnd = static_cast<std::size_t>(a.rowStart[end]);
-    for (auto k = static_cast<std::size_t>(a.rowStart[begin]); k < pairEnd; ++k) {
-        const auto i = static_cast<std::size_t>(pairI[k]);
-        const auto j = static_cast<std::size_t>(pairJ[k]);
-        const double px = pfx[k], py = pfy[k];
-        const bool own = j < end;
-        fx[i] += px;
-        fy[i] += py;
-        *(own ? fx + j : &sinkX) -= px;
-        *(own ? fy + j : &sinkY) -= py;
-        if constexpr (Rotation) {
-            tq[i] += ptq[k];
-            *(own ? tq + j : &sinkT) += ptq[k];
-        }
-    }
-    const auto inEnd = static_cast<std::size_t>(a.inboundStart[chunk + 1]);
-    for (auto m = static_cast<std::size_t>(a.inboundStart[chunk]); m < inEnd; ++m) {
-        const auto k = static_cast<std::size_t>(a.inboundPair[m]);
-        const auto j = static_cast<std::size_t>(pairJ[k]);
-        fx[j] -= pfx[k];
-        fy[j] -= pfy[k];
-        if constexpr (Rotation) tq[j] += ptq[k];
-    }
+    sumGatheredForces<Rotation>(a, begin, end);
     // Drag, torque, kick and the kinetic sums, particle by particle (SIMD batches). The
     // kinetic sums run per lane and are added in lane order: fixed for a chunk.
     Batch kxxLanes(0.0), kyyLanes(0.0);

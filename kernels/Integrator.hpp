@@ -26,8 +26,8 @@ template <bool Rotation>
 double kickDrift(const KickDriftArgs& a, std::size_t begin, std::size_t end);
 
 struct ForceSumArgs {
-    const std::int32_t *rowStart, *pairI, *pairJ, *inboundStart, *inboundPair;
-    const double *pairFx, *pairFy, *pairTq;
+    const std::int32_t *gatherStart, *gatherSlots;  // VerletList's gather table
+    const double *pairFx, *pairFy, *pairTq;         // pair count + 1 entries, the last 0
     const double *radius, *mass, *invMass, *invInertia;
     double *vx, *vy, *omega;
     double *fx, *fy, *torque;
@@ -42,11 +42,12 @@ struct ForceSumArgs {
     double* kinetic;  // out, 2 per chunk: sum m vx^2 and m vy^2 after the kick (barostat)
 };
 
-// For the particles of one force chunk (VerletList.hpp): sums their pair forces, the
-// chunk's own pairs in pair order and then its inbound pairs, adds the global drag
+// For the particles of one force chunk (VerletList.hpp): sums their pair forces in the
+// order of the gather table (SIMD gathers, one block of 8 particles at a time), adds the
+// global drag
 // -m v rate, applies the second half kick, sums the chunk's kinetic normal stresses and,
 // if asked, applies the next step's first half kick.
-// Chunks write disjoint particles.
+// Chunks write disjoint particles and read the pair arrays only.
 template <bool Rotation, bool GlobalDrag>
 void sumForcesAndKick(const ForceSumArgs& a, std::size_t chunk);
 

@@ -71,7 +71,7 @@ std::string engineDifferences(const Engine& a, const Engine& b) {
     const VerletList &l = a.list(), &m = b.list();
 #define GRAINS_SAME_LIST(field) GRAINS_CHECK(sameBits(l.field, m.field), "list." #field)
     GRAINS_SAME_LIST(rowStart) GRAINS_SAME_LIST(pairI) GRAINS_SAME_LIST(pairJ);
-    GRAINS_SAME_LIST(inboundStart) GRAINS_SAME_LIST(inboundPair) GRAINS_SAME_LIST(history0);
+    GRAINS_SAME_LIST(gatherStart) GRAINS_SAME_LIST(gatherSlots) GRAINS_SAME_LIST(history0);
     GRAINS_SAME_LIST(history1);
 #undef GRAINS_SAME_LIST
     const Observables o = a.observe(), r = b.observe();

@@ -87,8 +87,8 @@ void expectIdentical(const RunResult& a, const RunResult& b, const std::string& 
     GRAINS_SAME(rowStart);
     GRAINS_SAME(pairI);
     GRAINS_SAME(pairJ);
-    GRAINS_SAME(inboundStart);
-    GRAINS_SAME(inboundPair);
+    GRAINS_SAME(gatherStart);
+    GRAINS_SAME(gatherSlots);
     GRAINS_SAME(history0);
     GRAINS_SAME(history1);
 #undef GRAINS_SAME

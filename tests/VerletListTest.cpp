@@ -62,8 +62,9 @@ std::vector<PairKey> listedPairs(const VerletList& l) {
     return pairs;
 }
 
-// CSR rows, sorted pairs with i < j, and the inbound pairs of each force chunk (pairs
-// whose second member it owns and first member it does not, in pair order).
+// CSR rows, sorted pairs with i < j, and the gather table: each particle's lane lists its
+// own row, then the pairs whose second member it is (sign bit set), in pair order, then
+// padding (the pair count); a block has as many slots as its busiest lane needs.
 void expectConsistentLayout(const VerletList& l, std::size_t n, const std::string& what) {
     ASSERT_EQ(l.particleCount(), n) << what;
     ASSERT_EQ(l.rowStart.size(), n + 1) << what;
@@ -80,16 +81,35 @@ void expectConsistentLayout(const VerletList& l, std::size_t n, const std::strin
             }
         }
     const std::size_t size = VerletList::forceChunkSize(n);
+    ASSERT_EQ(size % VerletList::kGatherLanes, 0u) << what;
     ASSERT_EQ(l.forceChunkCount(), (n + size - 1) / size) << what;
-    for (std::size_t c = 0; c < l.forceChunkCount(); ++c) {
-        std::vector<std::int32_t> expected;
-        for (std::size_t k = 0; k < l.pairCount(); ++k)
-            if (static_cast<std::size_t>(l.pairJ[k]) / size == c &&
-                static_cast<std::size_t>(l.pairI[k]) / size != c)
-                expected.push_back(static_cast<std::int32_t>(k));
-        const std::vector<std::int32_t> got(l.inboundPair.begin() + l.inboundStart[c],
-                                            l.inboundPair.begin() + l.inboundStart[c + 1]);
-        ASSERT_EQ(got, expected) << what << ": inbound pairs of force chunk " << c;
+    std::vector<std::vector<std::int32_t>> expected(n);
+    for (std::size_t k = 0; k < l.pairCount(); ++k)
+        expected[static_cast<std::size_t>(l.pairI[k])].push_back(static_cast<std::int32_t>(k));
+    for (std::size_t k = 0; k < l.pairCount(); ++k)
+        expected[static_cast<std::size_t>(l.pairJ[k])].push_back(static_cast<std::int32_t>(k) |
+                                                                 VerletList::kSecondMember);
+    constexpr std::size_t L = VerletList::kGatherLanes;
+    const std::size_t blocks = (n + L - 1) / L;
+    ASSERT_EQ(l.gatherStart.size(), blocks + 1) << what;
+    ASSERT_EQ(l.gatherSlots.size(), L * static_cast<std::size_t>(l.gatherStart[blocks])) << what;
+    const auto padding = static_cast<std::int32_t>(l.pairCount());
+    for (std::size_t b = 0; b < blocks; ++b) {
+        std::size_t busiest = 0;
+        for (std::size_t i = b * L; i < std::min(n, (b + 1) * L); ++i)
+            busiest = std::max(busiest, expected[i].size());
+        const auto s0 = static_cast<std::size_t>(l.gatherStart[b]);
+        ASSERT_EQ(static_cast<std::size_t>(l.gatherStart[b + 1]) - s0, busiest)
+            << what << ": slots of gather block " << b;
+        for (std::size_t lane = 0; lane < L; ++lane) {
+            std::vector<std::int32_t> got;
+            for (std::size_t s = s0; s < s0 + busiest; ++s)
+                got.push_back(l.gatherSlots[L * s + lane]);
+            std::vector<std::int32_t> want =
+                b * L + lane < n ? expected[b * L + lane] : std::vector<std::int32_t>{};
+            want.resize(busiest, padding);
+            ASSERT_EQ(got, want) << what << ": gather lane of particle " << b * L + lane;
+        }
     }
 }
 

@@ -3,6 +3,7 @@
 #include <immintrin.h>
 
 #include <algorithm>
+#include <bit>
 #include <xsimd/xsimd.hpp>
 
 #include "kernels/PairForceSimd.hpp"
@@ -94,6 +95,22 @@ inline Batch sqrtFrom(const Batch& q, const Batch& y) {
 #endif
 }
 
+// The lanes of a mask as the low W bits of an integer.
+template <class Mask>
+std::uint64_t laneMask(const Mask& m) {
+#if defined(__AVX512F__)
+    return static_cast<__mmask8>(m);
+#elif defined(__AVX2__)
+    return static_cast<std::uint64_t>(_mm256_movemask_pd(Batch(m)));
+#else
+    alignas(64) double lanes[W];
+    xsimd::select(m, Batch(1.0), Batch(0.0)).store_aligned(lanes);
+    std::uint64_t bits = 0;
+    for (std::size_t l = 0; l < W; ++l) bits |= (lanes[l] != 0.0 ? std::uint64_t{1} : 0) << l;
+    return bits;
+#endif
+}
+
 // Loads W consecutive pair values; lanes past `valid` repeat the last valid one.
 inline Batch loadPairs(const double* p, std::size_t k, std::size_t valid) {
     if (valid == W) return Batch::load_unaligned(p + k);
@@ -128,7 +145,10 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
     const Batch kn(cp.kn), kt(cp.kt), mu(cp.mu), gn(cp.gammaN), gt(cp.gammaT);
     const Batch dt(updateHistory ? cp.dt : 0.0);
     const Batch invKt(cp.kt > 0.0 ? 1.0 / cp.kt : 0.0);
-    Batch sWxx(0.0), sWyy(0.0), sWxy(0.0), sOverlap(0.0), sContacts(0.0), sSliding(0.0);
+    Batch sWxx(0.0), sWyy(0.0), sWxy(0.0), sOverlap(0.0);
+    // Counted from the lane masks in integer registers: two vector registers fewer for a
+    // body that is short of them.
+    std::uint64_t contacts = 0, sliding = 0;
     alignas(64) std::int32_t ii[W], jj[W];
 
     // Cost per pair: 6 gathers and 6 window loads (4 and 4 without velocities), ~60 flops with
@@ -260,8 +280,8 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
             sWyy = sWyy + dy * fy;
             sWxy = sWxy + dx * fy;
             sOverlap = sOverlap + xsimd::select(touch, delta, zero);
-            sContacts = sContacts + xsimd::select(touch, one, zero);
-            sSliding = sSliding + xsimd::select(slides, one, zero);
+            contacts += static_cast<std::uint64_t>(std::popcount(simd::laneMask(touch)));
+            sliding += static_cast<std::uint64_t>(std::popcount(simd::laneMask(slides)));
         } else {  // the tail repeats its last pair: only valid lanes enter the sums
             alignas(64) double laneValid[W];
             for (std::size_t l = 0; l < W; ++l) laneValid[l] = l < valid ? 1.0 : 0.0;
@@ -270,16 +290,17 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
             sWyy = sWyy + vmask * (dy * fy);
             sWxy = sWxy + vmask * (dx * fy);
             sOverlap = sOverlap + vmask * xsimd::select(touch, delta, zero);
-            sContacts = sContacts + vmask * xsimd::select(touch, one, zero);
-            sSliding = sSliding + vmask * xsimd::select(slides, one, zero);
+            const std::uint64_t lanes = (std::uint64_t{1} << valid) - 1;
+            contacts += static_cast<std::uint64_t>(std::popcount(simd::laneMask(touch) & lanes));
+            sliding += static_cast<std::uint64_t>(std::popcount(simd::laneMask(slides) & lanes));
         }
     }
     sums.wxx += xsimd::hadd(sWxx);
     sums.wyy += xsimd::hadd(sWyy);
     sums.wxy += xsimd::hadd(sWxy);
     sums.overlap += xsimd::hadd(sOverlap);
-    sums.contacts += xsimd::hadd(sContacts);
-    sums.sliding += xsimd::hadd(sSliding);
+    sums.contacts += static_cast<double>(contacts);
+    sums.sliding += static_cast<double>(sliding);
 }
 
 }  // namespace grains

@@ -121,11 +121,13 @@ void sumForcesBench(benchmark::State& state, std::int64_t n, int threads) {
         benchmark::ClobberMemory();
     }
     timer.stop();
-    state.SetLabel(
-        label(n, threads,
-              std::string(Rotation ? "rotation" : "no rotation") +
-                  (GlobalDrag ? " global_drag" : "") + " pairs/particle=" +
-                  std::to_string(static_cast<double>(l.pairCount()) / static_cast<double>(n))));
+    state.SetLabel(label(
+        n, threads,
+        std::string(Rotation ? "rotation" : "no rotation") + (GlobalDrag ? " global_drag" : "") +
+            " pairs/particle=" +
+            std::to_string(static_cast<double>(l.pairCount()) / static_cast<double>(n)) +
+            " gather_slots/particle=" +
+            std::to_string(static_cast<double>(l.gatherSlots.size()) / static_cast<double>(n))));
     state.counters["ns_per_particle"] = timer.nsPer(state, static_cast<double>(n));
     state.counters["N"] = static_cast<double>(n);
     state.counters["threads"] = threads;

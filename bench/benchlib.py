@@ -103,7 +103,11 @@ def load_average():
 
 
 def git_describe():
-    return shell("git describe --always --dirty --abbrev=12") or "unknown"
+    """The commit, "-dirty" when tracked files other than the reports differ from it: the
+    reports under results/ are rewritten by the very runs that stamp them."""
+    commit = shell("git rev-parse --short=12 HEAD") or "unknown"
+    changed = shell("git status --porcelain --untracked-files=no -- . ':(exclude)results'")
+    return commit + ("-dirty" if changed else "")
 
 
 def find_grains(explicit=""):

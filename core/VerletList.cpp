@@ -236,7 +236,7 @@ void VerletList::buildGatherTable(std::size_t n, int threads) {
         }
     };
     // Slots per particle, then per block (its busiest lane), then their prefix sum.
-    std::vector<std::int32_t> cursor(n);
+    AlignedBuffer<std::int32_t> cursor(n);  // every entry is written by its chunk first
     gatherStart.resize(blocks + 1);
     gatherStart[0] = 0;
 #pragma omp parallel for schedule(static) num_threads(threads)

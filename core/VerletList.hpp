@@ -16,6 +16,7 @@
 #include "core/Box.hpp"
 #include "core/CellGrid.hpp"
 #include "core/ParticleStore.hpp"
+#include "kernels/GatherTable.hpp"
 
 namespace grains {
 
@@ -60,8 +61,8 @@ class VerletList {
     // pairs whose second member it is, marked by kSecondMember, then padding, the index
     // pairCount() (the force arrays hold a zero there). A block has as many slots as its
     // busiest particle needs: one SIMD gather per slot and field sums a whole block.
-    static constexpr std::size_t kGatherLanes = 8;
-    static constexpr std::int32_t kSecondMember = INT32_MIN;  // the sign bit
+    static constexpr std::size_t kGatherLanes = gather_table::kLanes;
+    static constexpr std::int32_t kSecondMember = gather_table::kSecondMember;
     AlignedBuffer<std::int32_t> gatherStart, gatherSlots;
     AlignedBuffer<double> history0, history1;
 

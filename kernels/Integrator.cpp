@@ -7,6 +7,8 @@
 #include <type_traits>
 #include <xsimd/xsimd.hpp>
 
+#include "kernels/GatherTable.hpp"
+
 namespace grains {
 
 namespace {
@@ -106,14 +108,15 @@ double kickDriftLoop(const KickDriftArgs& a, std::size_t begin, std::size_t end)
 // run the same adds in the same order on any SIMD width: x + (-y) is x - y exactly.
 template <bool Rotation>
 void sumGatheredForces(const ForceSumArgs& a, std::size_t begin, std::size_t end) {
-    constexpr std::size_t L = 8;  // VerletList::kGatherLanes
+    constexpr std::size_t L = gather_table::kLanes;
     for (std::size_t b = begin / L; b * L < end; ++b) {
         const std::size_t first = b * L, lanes = std::min(L, end - first);
         const auto s0 = static_cast<std::size_t>(a.gatherStart[b]);
         const auto s1 = static_cast<std::size_t>(a.gatherStart[b + 1]);
 #if defined(__AVX512F__)
+        static_assert(L == 8, "one __m512d per field and block");
         __m512d sx = _mm512_setzero_pd(), sy = sx, st = sx;
-        const __m256i index = _mm256_set1_epi32(0x7fffffff);
+        const __m256i index = _mm256_set1_epi32(gather_table::kPairIndex);
         const __m512i signBit = _mm512_set1_epi64(INT64_MIN);
         for (std::size_t s = s0; s < s1; ++s) {
             const __m256i entry =
@@ -135,7 +138,7 @@ void sumGatheredForces(const ForceSumArgs& a, std::size_t begin, std::size_t end
             double sx = 0.0, sy = 0.0, st = 0.0;
             for (std::size_t s = s0; s < s1; ++s) {
                 const std::int32_t entry = a.gatherSlots[L * s + l];
-                const auto k = static_cast<std::size_t>(entry & 0x7fffffff);
+                const auto k = static_cast<std::size_t>(entry & gather_table::kPairIndex);
                 if (entry < 0) {
                     sx -= a.pairFx[k];
                     sy -= a.pairFy[k];

@@ -60,7 +60,7 @@ class VerletList {
     // [gatherStart[b], gatherStart[b + 1]), b = i / kGatherLanes: its own row, then the
     // pairs whose second member it is, marked by kSecondMember, then padding, the index
     // pairCount() (the force arrays hold a zero there). A block has as many slots as its
-    // busiest particle needs: one SIMD gather per slot and field sums a whole block.
+    // busiest particle needs: one 8-lane load per slot and field sums a whole block.
     static constexpr std::size_t kGatherLanes = gather_table::kLanes;
     static constexpr std::int32_t kSecondMember = gather_table::kSecondMember;
     AlignedBuffer<std::int32_t> gatherStart, gatherSlots;

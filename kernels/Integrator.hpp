@@ -43,7 +43,7 @@ struct ForceSumArgs {
 };
 
 // For the particles of one force chunk (VerletList.hpp): sums their pair forces in the
-// order of the gather table (SIMD gathers, one block of 8 particles at a time), adds the
+// order of the gather table (one block of 8 particles at a time), adds the
 // global drag -m v rate, applies the second half kick, sums the chunk's kinetic normal
 // stresses and, if asked, applies the next step's first half kick. Chunks write disjoint
 // particles and read the pair arrays only.

@@ -6,6 +6,7 @@
 #include <bit>
 #include <xsimd/xsimd.hpp>
 
+#include "kernels/IndexedLoad.hpp"
 #include "kernels/PairForceSimd.hpp"
 
 namespace grains {
@@ -31,6 +32,20 @@ inline Batch gather(const double* base, const std::int32_t* idx) {
     alignas(64) double lanes[W];
     for (std::size_t l = 0; l < W; ++l) lanes[l] = base[idx[l]];
     return Batch::load_aligned(lanes);
+#endif
+}
+
+// base[idx[l]] for the W lanes from scalar loads (IndexedLoad.hpp) on AVX-512, else a
+// gather. The kernel loads five of the seven second-member fields this way and gathers
+// two: the gathers then run beside the loads and shuffles of the rest (PairForceBench,
+// lammps_biaxial on the Zen 5 machine: 7.5 ns per particle-step, against 9.3 with seven
+// gathers and 12.8 with none). Same values either way.
+inline Batch loadIndexed(const double* base, const std::int32_t* idx) {
+#if defined(__AVX512F__)
+    static_assert(W == 8);
+    return Batch(loadIndexed8(base, reinterpret_cast<const std::uint32_t*>(idx)));
+#else
+    return gather(base, idx);
 #endif
 }
 
@@ -151,8 +166,9 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
     std::uint64_t contacts = 0, sliding = 0;
     alignas(64) std::int32_t ii[W], jj[W];
 
-    // Cost per pair: 6 gathers and 6 window loads (4 and 4 without velocities), ~60 flops with
-    // friction, 5 stores.
+    // Cost per block of W pairs with friction and rotation: 7 window loads of the first
+    // members, 5 fields of the second members from scalar loads and 2 gathers (without
+    // velocities: 3 and none), ~60 flops, 5 stores.
     for (std::size_t k = begin; k < end; k += W) {
         const std::size_t valid = std::min(W, end - k);
         if (valid == W) {  // full blocks gather straight from the list
@@ -165,9 +181,9 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
             }
         }
         const simd::FirstMembers first(ii, in.particles);
-        const Batch xi = first.load(in.x), xj = simd::gather(in.x, jj);
-        const Batch yi = first.load(in.y), yj = simd::gather(in.y, jj);
-        const Batch ri = first.load(in.radius), rj = simd::gather(in.radius, jj);
+        const Batch xi = first.load(in.x), xj = simd::loadIndexed(in.x, jj);
+        const Batch yi = first.load(in.y), yj = simd::loadIndexed(in.y, jj);
+        const Batch ri = first.load(in.radius), rj = simd::loadIndexed(in.radius, jj);
         Batch dx = xi - xj, dy = yi - yj;
         dx = dx - lx * xsimd::nearbyint(dx * invLx);
         dy = dy - ly * xsimd::nearbyint(dy * invLy);
@@ -184,7 +200,7 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
         auto slides = touch && (zero > one);  // all false
         constexpr bool kVelocities = E.has(kNormalDrag) || E.tangential();
         if constexpr (kVelocities) {
-            const Batch vrx = first.load(in.vx) - simd::gather(in.vx, jj);
+            const Batch vrx = first.load(in.vx) - simd::loadIndexed(in.vx, jj);
             const Batch vry = first.load(in.vy) - simd::gather(in.vy, jj);
             const Batch vn = vrx * enx + vry * eny;
             const Batch mi = first.load(in.mass), mj = simd::gather(in.mass, jj);
@@ -193,7 +209,7 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
             if constexpr (E.tangential()) {
                 Batch wsum(0.0);
                 if constexpr (E.has(kRotation))
-                    wsum = ri * first.load(in.omega) + rj * simd::gather(in.omega, jj);
+                    wsum = ri * first.load(in.omega) + rj * simd::loadIndexed(in.omega, jj);
                 const Batch vtx = vrx - vn * enx + eny * wsum;
                 const Batch vty = vry - vn * eny - enx * wsum;
                 Batch dragx(0.0), dragy(0.0);

@@ -110,10 +110,11 @@ double kickDriftLoop(const KickDriftArgs& a, std::size_t begin, std::size_t end)
 // member adding the pair's force and a second member subtracting it. Lanes run the same
 // adds in the same order on any SIMD width: x + (-y) is x - y exactly.
 template <bool Rotation>
-void sumGatheredForces(const ForceSumArgs& a, std::size_t begin, std::size_t end) {
+void sumGatheredForces(const ForceSumArgs& a, std::size_t begin, std::size_t end, double* fx,
+                       double* fy, double* tq) {
     constexpr std::size_t L = gather_table::kLanes;
     for (std::size_t b = begin / L; b * L < end; ++b) {
-        const std::size_t first = b * L, lanes = std::min(L, end - first);
+        const std::size_t first = b * L, lanes = std::min(L, end - first), to = first - begin;
         const auto s0 = static_cast<std::size_t>(a.gatherStart[b]);
         const auto s1 = static_cast<std::size_t>(a.gatherStart[b + 1]);
 #if defined(__AVX512F__) && defined(__AVX512DQ__) && defined(__AVX512VL__)
@@ -134,9 +135,9 @@ void sumGatheredForces(const ForceSumArgs& a, std::size_t begin, std::size_t end
             if constexpr (Rotation) st = _mm512_add_pd(st, loadIndexed8(a.pairTq, k));
         }
         const auto store = static_cast<__mmask8>((1u << lanes) - 1u);
-        _mm512_mask_storeu_pd(a.fx + first, store, sx);
-        _mm512_mask_storeu_pd(a.fy + first, store, sy);
-        if constexpr (Rotation) _mm512_mask_storeu_pd(a.torque + first, store, st);
+        _mm512_mask_storeu_pd(fx + to, store, sx);
+        _mm512_mask_storeu_pd(fy + to, store, sy);
+        if constexpr (Rotation) _mm512_mask_storeu_pd(tq + to, store, st);
 #else
         for (std::size_t l = 0; l < lanes; ++l) {
             double sx = 0.0, sy = 0.0, st = 0.0;
@@ -152,9 +153,9 @@ void sumGatheredForces(const ForceSumArgs& a, std::size_t begin, std::size_t end
                 }
                 if constexpr (Rotation) st += a.pairTq[k];
             }
-            a.fx[first + l] = sx;
-            a.fy[first + l] = sy;
-            if constexpr (Rotation) a.torque[first + l] = st;
+            fx[to + l] = sx;
+            fy[to + l] = sy;
+            if constexpr (Rotation) tq[to + l] = st;
         }
 #endif
     }
@@ -175,59 +176,69 @@ double kickDrift(const KickDriftArgs& a, std::size_t begin, std::size_t end) {
 template <bool Rotation, bool GlobalDrag>
 void sumForcesAndKick(const ForceSumArgs& a, std::size_t chunk) {
     const std::size_t begin = chunk * a.chunkSize, end = std::min(a.n, begin + a.chunkSize);
-    double* const fx = a.fx;
-    double* const fy = a.fy;
-    double* const tq = a.torque;  // the sum of e_n x F_t until the end
-    sumGatheredForces<Rotation>(a, begin, end);
-    // Drag, torque, kick and the kinetic sums, particle by particle (SIMD batches). The
-    // kinetic sums run per lane and are added in lane order: fixed for a chunk.
+    // With the next first half kick applied here nothing reads the forces before the next
+    // force pass overwrites them: they stay in a small buffer instead of the particle
+    // arrays (24 bytes per particle-step less to write back to memory).
+    const bool storeForces = !a.kickAhead;
+    // Drag, torque, kick and the kinetic sums, particle by particle (SIMD batches), a
+    // stretch of kStretch particles at a time. The kinetic sums run per lane and are added
+    // in lane order: fixed for a chunk (each stretch but the last is a multiple of W).
+    constexpr std::size_t kStretch = 256;
+    static_assert(kStretch % gather_table::kLanes == 0 && kStretch % W == 0);
+    alignas(64) double sumFx[kStretch], sumFy[kStretch], sumTq[kStretch];
     Batch kxxLanes(0.0), kyyLanes(0.0);
     double kxxTail = 0.0, kyyTail = 0.0;
-    forEachParticle(begin, end, [&]<class T>(std::size_t i) {
-        const T half(0.5 * a.dt), mass = loadAt<T>(a.mass + i);
-        T vx = loadAt<T>(a.vx + i), vy = loadAt<T>(a.vy + i);
-        T f0 = loadAt<T>(fx + i), f1 = loadAt<T>(fy + i);
-        if constexpr (GlobalDrag) {
-            const T c = T(a.dragRate) * mass;
-            f0 = mulAdd(-c, vx, f0);
-            f1 = mulAdd(-c, vy, f1);
-            storeAt(fx + i, f0);
-            storeAt(fy + i, f1);
-        }
-        const auto addKinetic = [&](const T& ux, const T& uy) {
-            if constexpr (std::is_same_v<T, double>) {
-                kxxTail = mulAdd(mass * ux, ux, kxxTail);
-                kyyTail = mulAdd(mass * uy, uy, kyyTail);
-            } else {
-                kxxLanes = mulAdd(mass * ux, ux, kxxLanes);
-                kyyLanes = mulAdd(mass * uy, uy, kyyLanes);
+    for (std::size_t s0 = begin; s0 < end; s0 += kStretch) {
+        const std::size_t s1 = std::min(end, s0 + kStretch);
+        sumGatheredForces<Rotation>(a, s0, s1, sumFx, sumFy, sumTq);
+        forEachParticle(s0, s1, [&]<class T>(std::size_t i) {
+            const T half(0.5 * a.dt), mass = loadAt<T>(a.mass + i);
+            T vx = loadAt<T>(a.vx + i), vy = loadAt<T>(a.vy + i);
+            T f0 = loadAt<T>(sumFx + (i - s0)), f1 = loadAt<T>(sumFy + (i - s0));
+            if constexpr (GlobalDrag) {
+                const T c = T(a.dragRate) * mass;
+                f0 = mulAdd(-c, vx, f0);
+                f1 = mulAdd(-c, vy, f1);
             }
-        };
-        if constexpr (Rotation) {
-            const T t = -loadAt<T>(a.radius + i) * loadAt<T>(tq + i);
-            storeAt(tq + i, t);
-            if (a.kick) {
-                const T halfTurn = half * t, invInertia = loadAt<T>(a.invInertia + i);
-                T omega = mulAdd(halfTurn, invInertia, loadAt<T>(a.omega + i));
-                if (a.kickAhead) omega = mulAdd(halfTurn, invInertia, omega);
-                storeAt(a.omega + i, omega);
+            if (storeForces) {
+                storeAt(a.fx + i, f0);
+                storeAt(a.fy + i, f1);
             }
-        }
-        if (!a.kick) {
-            addKinetic(vx, vy);
-            return;
-        }
-        const T invMass = loadAt<T>(a.invMass + i), hx = half * f0, hy = half * f1;
-        vx = mulAdd(hx, invMass, vx);
-        vy = mulAdd(hy, invMass, vy);
-        addKinetic(vx, vy);  // at the full step
-        if (a.kickAhead) {
+            const auto addKinetic = [&](const T& ux, const T& uy) {
+                if constexpr (std::is_same_v<T, double>) {
+                    kxxTail = mulAdd(mass * ux, ux, kxxTail);
+                    kyyTail = mulAdd(mass * uy, uy, kyyTail);
+                } else {
+                    kxxLanes = mulAdd(mass * ux, ux, kxxLanes);
+                    kyyLanes = mulAdd(mass * uy, uy, kyyLanes);
+                }
+            };
+            if constexpr (Rotation) {  // the sum of e_n x F_t times -R_i
+                const T t = -loadAt<T>(a.radius + i) * loadAt<T>(sumTq + (i - s0));
+                if (storeForces) storeAt(a.torque + i, t);
+                if (a.kick) {
+                    const T halfTurn = half * t, invInertia = loadAt<T>(a.invInertia + i);
+                    T omega = mulAdd(halfTurn, invInertia, loadAt<T>(a.omega + i));
+                    if (a.kickAhead) omega = mulAdd(halfTurn, invInertia, omega);
+                    storeAt(a.omega + i, omega);
+                }
+            }
+            if (!a.kick) {
+                addKinetic(vx, vy);
+                return;
+            }
+            const T invMass = loadAt<T>(a.invMass + i), hx = half * f0, hy = half * f1;
             vx = mulAdd(hx, invMass, vx);
             vy = mulAdd(hy, invMass, vy);
-        }
-        storeAt(a.vx + i, vx);
-        storeAt(a.vy + i, vy);
-    });
+            addKinetic(vx, vy);  // at the full step
+            if (a.kickAhead) {
+                vx = mulAdd(hx, invMass, vx);
+                vy = mulAdd(hy, invMass, vy);
+            }
+            storeAt(a.vx + i, vx);
+            storeAt(a.vy + i, vy);
+        });
+    }
     alignas(64) double lanes[2][W];
     kxxLanes.store_aligned(lanes[0]);
     kyyLanes.store_aligned(lanes[1]);

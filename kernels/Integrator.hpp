@@ -37,16 +37,17 @@ struct ForceSumArgs {
     bool kick;  // false on the set-up evaluation: forces only
     // Also the first half kick of the next step, from the same forces (the next kickDrift
     // is then `kicked`): v and omega are stored once per step instead of twice, and the
-    // drift does not read the forces. Same operations, same bits.
+    // drift does not read the forces. Same operations, same bits. fx, fy and torque are
+    // then left as they were: nothing reads them before the next force pass.
     bool kickAhead;
     double* kinetic;  // out, 2 per chunk: sum m vx^2 and m vy^2 after the kick (barostat)
 };
 
 // For the particles of one force chunk (VerletList.hpp): sums their pair forces in the
-// order of the gather table (one block of 8 particles at a time), adds the
-// global drag -m v rate, applies the second half kick, sums the chunk's kinetic normal
-// stresses and, if asked, applies the next step's first half kick. Chunks write disjoint
-// particles and read the pair arrays only.
+// order of the gather table (one block of 8 particles at a time), adds the global drag
+// -m v rate, applies the second half kick, sums the chunk's kinetic normal stresses and,
+// if asked, applies the next step's first half kick. Chunks write disjoint particles and
+// read the pair arrays only.
 template <bool Rotation, bool GlobalDrag>
 void sumForcesAndKick(const ForceSumArgs& a, std::size_t chunk);
 

@@ -226,8 +226,8 @@ class LoopTimer {  // start it right before the loop, stop() right after
 inline bool addContext() {
     benchmark::AddCustomContext("grains", grainsVersion());
     benchmark::AddCustomContext("grains_build", buildDescription());
-    benchmark::AddCustomContext("layout",
-                                "SoA (ParticleStore arrays), half Verlet list in CSR + transpose");
+    benchmark::AddCustomContext(
+        "layout", "SoA (ParticleStore arrays), half Verlet list in CSR + gather table");
     benchmark::AddCustomContext("simd_arch", simdArchName());
     benchmark::AddCustomContext("simd_width", std::to_string(simdWidth()));
     benchmark::AddCustomContext("packing",

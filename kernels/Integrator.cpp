@@ -104,11 +104,12 @@ double kickDriftLoop(const KickDriftArgs& a, std::size_t begin, std::size_t end)
 }
 
 // Sums the pair forces of particles [begin, end) (begin a multiple of 8) from the gather
-// table into fx, fy and (with rotation) torque: per block of 8, one vector of 8 indexed
-// loads per slot and field (IndexedLoad.hpp; on the Zen 5 machine 40% faster than the
-// vgatherdpd it replaced, SumForcesAndKick 10.3-11.5 -> 6.0-6.4 ns per particle), a first
-// member adding the pair's force and a second member subtracting it. Lanes run the same
-// adds in the same order on any SIMD width: x + (-y) is x - y exactly.
+// table into fx, fy and (with rotation) tq, particle i at [i - begin]: per block of 8,
+// one vector of 8 indexed loads per slot and field (IndexedLoad.hpp; on the Zen 5
+// machine 40% faster than the vgatherdpd it replaced, SumForcesAndKick 10.3-11.5 ->
+// 6.0-6.4 ns per particle), a first member adding the pair's force and a second member
+// subtracting it. Lanes run the same adds in the same order on any SIMD width: x + (-y)
+// is x - y exactly.
 template <bool Rotation>
 void sumGatheredForces(const ForceSumArgs& a, std::size_t begin, std::size_t end, double* fx,
                        double* fy, double* tq) {

@@ -168,7 +168,8 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
 
     // Cost per block of W pairs with friction and rotation: 7 window loads of the first
     // members, 5 fields of the second members from scalar loads and 2 gathers (without
-    // velocities: 3 and none), ~60 flops, 5 stores.
+    // velocities: 3 window loads, 3 fields from scalar loads, no gather), ~60 flops, 5
+    // stores.
     for (std::size_t k = begin; k < end; k += W) {
         const std::size_t valid = std::min(W, end - k);
         if (valid == W) {  // full blocks gather straight from the list

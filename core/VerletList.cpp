@@ -1,5 +1,7 @@
 #include "core/VerletList.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -20,24 +22,86 @@ inline int wrapped(int c, int n) {
     return c < 0 ? c + n : (c >= n ? c - n : c);
 }
 
-// Visits the candidate partners j > i of particle i, in ascending cell then slot order.
-template <class Visit>
-void forEachCandidate(const CellGrid& grid, std::size_t i, Visit&& visit) {
-    const int c = grid.cellOf(i);
-    const int cx = c % grid.nx(), cy = c / grid.nx();
-    const auto& members = grid.members();
-    for (int oy = -1; oy <= 1; ++oy) {
-        const int ny = wrapped(cy + oy, grid.ny());
-        for (int ox = -1; ox <= 1; ++ox) {
-            const int nxc = wrapped(cx + ox, grid.nx());
-            const int nc = ny * grid.nx() + nxc;
-            for (std::int32_t m = grid.start(nc); m < grid.start(nc + 1); ++m) {
-                const std::int32_t j = members[static_cast<std::size_t>(m)];
-                if (static_cast<std::size_t>(j) > i) visit(j);
-            }
+// The partners j > i of particles [i0, i1) within the list cutoff, row by row: appends
+// each row's partners to `out` in ascending order and writes its count to count[i].
+class PartnerSearch {
+  public:
+    PartnerSearch(const ParticleStore& p, const Box& box, double skin, const CellGrid* grid)
+        : x_(p.x.data()),
+          y_(p.y.data()),
+          r_(p.radius.data()),
+          n_(p.size()),
+          lx_(box.lx),
+          ly_(box.ly),
+          // The list needs no correctly rounded image: a product instead of a division
+          // (two per candidate, on the divider, were a third of the search). It can only
+          // differ from the division for a separation within an ulp of half the box,
+          // which with cells (the box at least 3 cutoffs wide) is far outside the cutoff.
+          invLx_(1.0 / box.lx),
+          invLy_(1.0 / box.ly),
+          skin_(skin),
+          grid_(grid) {}
+
+    void rows(std::size_t i0, std::size_t i1, AlignedBuffer<std::int32_t>& out,
+              std::int32_t* count) const {
+        for (std::size_t i = i0; i < i1; ++i) {
+            const std::size_t at = out.size();
+            if (grid_)
+                appendFromCells(i, out);
+            else
+                appendFromAll(i, out);
+            std::sort(out.begin() + static_cast<std::ptrdiff_t>(at), out.end());
+            count[i] = static_cast<std::int32_t>(out.size() - at);
         }
     }
-}
+
+  private:
+    double distance2(std::size_t i, std::size_t j) const {
+        double dx = x_[i] - x_[j], dy = y_[i] - y_[j];
+        dx -= lx_ * std::nearbyint(dx * invLx_);
+        dy -= ly_ * std::nearbyint(dy * invLy_);
+        return dx * dx + dy * dy;
+    }
+
+    // The 3x3 cells around i's. Every candidate is stored and the cursor advances by the
+    // test, without a branch: about one candidate in four passes, at random, which a
+    // branch mispredicted.
+    void appendFromCells(std::size_t i, AlignedBuffer<std::int32_t>& out) const {
+        const CellGrid& g = *grid_;
+        const int c = g.cellOf(i), cx = c % g.nx(), cy = c / g.nx();
+        int cells[9];
+        std::size_t room = 0;
+        for (int oy = -1, q = 0; oy <= 1; ++oy)
+            for (int ox = -1; ox <= 1; ++ox, ++q) {
+                cells[q] = wrapped(cy + oy, g.ny()) * g.nx() + wrapped(cx + ox, g.nx());
+                room += static_cast<std::size_t>(g.start(cells[q] + 1) - g.start(cells[q]));
+            }
+        std::size_t k = out.size();
+        out.resize(k + room);
+        const std::int32_t* members = g.members().data();
+        for (const int nc : cells)
+            for (std::int32_t m = g.start(nc); m < g.start(nc + 1); ++m) {
+                const std::int32_t j = members[m];
+                const auto ju = static_cast<std::size_t>(j);
+                const double cut = r_[i] + r_[ju] + skin_;
+                out[k] = j;
+                k += static_cast<std::size_t>((ju > i) & (distance2(i, ju) < cut * cut));
+            }
+        out.resize(k);
+    }
+
+    void appendFromAll(std::size_t i, AlignedBuffer<std::int32_t>& out) const {
+        for (std::size_t j = i + 1; j < n_; ++j) {
+            const double cut = r_[i] + r_[j] + skin_;
+            if (distance2(i, j) < cut * cut) out.push_back(static_cast<std::int32_t>(j));
+        }
+    }
+
+    const double *x_, *y_, *r_;
+    std::size_t n_;
+    double lx_, ly_, invLx_, invLy_, skin_;
+    const CellGrid* grid_;
+};
 
 }  // namespace
 
@@ -58,47 +122,34 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     for (std::size_t i = 0; i < n; ++i) rmax = std::max(rmax, p.radius[i]);
     usedCells_ = grid_.bin(p.x.data(), p.y.data(), n, box, 2.0 * rmax + skin);
 
-    const double* x = p.x.data();
-    const double* y = p.y.data();
-    const double* r = p.radius.data();
-    const double lx = box.lx, ly = box.ly;
-    auto within = [&](std::size_t i, std::int32_t j) {
-        const double dx = Box::minimumImage(x[i] - x[j], lx);
-        const double dy = Box::minimumImage(y[i] - y[j], ly);
-        const double cut = r[i] + r[j] + skin;
-        return dx * dx + dy * dy < cut * cut;
-    };
-    auto forEachPartner = [&](std::size_t i, auto&& visit) {
-        if (usedCells_) {
-            forEachCandidate(grid_, i, [&](std::int32_t j) {
-                if (within(i, j)) visit(j);
-            });
-        } else {
-            for (std::size_t j = i + 1; j < n; ++j)
-                if (within(i, static_cast<std::int32_t>(j))) visit(static_cast<std::int32_t>(j));
-        }
-    };
-
-    // Count, prefix-sum, fill: each row is written by one thread, so the list is the same
-    // for any thread count.
+    // One search: the rows are split evenly over the threads, each appends its rows'
+    // partners to its own buffer, and the buffers are copied in row order into the list.
+    // A row's partners depend on the row only: the same list for any thread count.
+    const PartnerSearch search(p, box, skin, usedCells_ ? &grid_ : nullptr);
     AlignedBuffer<std::int32_t> newRowStart(n + 1);  // counts, then their prefix sum
+    AlignedBuffer<std::int32_t> newJ;
     newRowStart[0] = 0;
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::size_t i = 0; i < n; ++i) {
-        std::int32_t c = 0;
-        forEachPartner(i, [&](std::int32_t) { ++c; });
-        newRowStart[i + 1] = c;
+    std::vector<AlignedBuffer<std::int32_t>> found(static_cast<std::size_t>(std::max(1, threads)));
+#pragma omp parallel num_threads(threads)
+    {
+        const auto team = static_cast<std::size_t>(omp_get_num_threads());
+        const auto t = static_cast<std::size_t>(omp_get_thread_num());
+        const std::size_t i0 = n * t / team, i1 = n * (t + 1) / team;
+        AlignedBuffer<std::int32_t>& mine = found[t];
+        mine.reserve(static_cast<std::size_t>(1.25 * static_cast<double>(pairJ.size()) *
+                                              static_cast<double>(i1 - i0) /
+                                              static_cast<double>(std::max<std::size_t>(1, n))));
+        search.rows(i0, i1, mine, newRowStart.data() + 1);
+#pragma omp barrier
+#pragma omp single
+        {
+            for (std::size_t i = 0; i < n; ++i) newRowStart[i + 1] += newRowStart[i];
+            newJ.resize(static_cast<std::size_t>(newRowStart[n]));
+        }  // the implied barrier
+        std::copy(mine.begin(), mine.end(), newJ.begin() + newRowStart[i0]);
+        AlignedBuffer<std::int32_t>().swap(mine);
     }
-    for (std::size_t i = 0; i < n; ++i) newRowStart[i + 1] += newRowStart[i];
-    const std::size_t pairs = static_cast<std::size_t>(newRowStart[n]);
-    AlignedBuffer<std::int32_t> newJ(pairs);
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::size_t i = 0; i < n; ++i) {
-        std::int32_t k = newRowStart[i];
-        const std::int32_t begin = k;
-        forEachPartner(i, [&](std::int32_t j) { newJ[static_cast<std::size_t>(k++)] = j; });
-        std::sort(newJ.begin() + begin, newJ.begin() + k);
-    }
+    const std::size_t pairs = newJ.size();
 
     grid_.release();
     {  // the old list lives only for the merge

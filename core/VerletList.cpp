@@ -33,10 +33,9 @@ class PartnerSearch {
           n_(p.size()),
           lx_(box.lx),
           ly_(box.ly),
-          // The list needs no correctly rounded image: a product instead of a division
-          // (two per candidate, on the divider, were a third of the search). It can only
-          // differ from the division for a separation within an ulp of half the box,
-          // which with cells (the box at least 3 cutoffs wide) is far outside the cutoff.
+          // The list needs no correctly rounded image: a product instead of the division
+          // per axis and candidate. The two can pick different images only for a
+          // separation within an ulp of half the box, where both images are equally far.
           invLx_(1.0 / box.lx),
           invLy_(1.0 / box.ly),
           skin_(skin),
@@ -136,6 +135,7 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
         const auto t = static_cast<std::size_t>(omp_get_thread_num());
         const std::size_t i0 = n * t / team, i1 = n * (t + 1) / team;
         AlignedBuffer<std::int32_t>& mine = found[t];
+        // Room for this share of the previous list's pairs and a margin (it grows if not).
         mine.reserve(static_cast<std::size_t>(1.25 * static_cast<double>(pairJ.size()) *
                                               static_cast<double>(i1 - i0) /
                                               static_cast<double>(std::max<std::size_t>(1, n))));

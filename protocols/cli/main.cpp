@@ -84,6 +84,10 @@ int main(int argc, char** argv) {
     // glibc raises this threshold to the size of each large block freed (up to 32 MiB), and
     // the list's build scratch then stayed resident after every rebuild.
     mallopt(M_MMAP_THRESHOLD, 1 << 20);
+    // Below that the heap keeps what it freed (at most a few MB: the cell grid's starts,
+    // the gather table's crossings) instead of shrinking and faulting it back in at
+    // every rebuild.
+    mallopt(M_TRIM_THRESHOLD, 64 << 20);
 #endif
 #ifdef GRAINS_HAVE_MPI
     grains::MpiWorkerGroup mpi(&argc, &argv);

@@ -1,4 +1,4 @@
-// Verlet list rebuild (core/VerletList.cpp): cell binning, count/fill of the half list,
+// Verlet list rebuild (core/VerletList.cpp): cell binning, the one-pass search of the half list,
 // the merge that carries the contact history over, and the gather table. One iteration is
 // one VerletList::build on a compacted packing whose history is filled in (projected
 // vector history: two components, as the LAMMPS conventions use), against the same

@@ -84,9 +84,9 @@ int main(int argc, char** argv) {
     // glibc raises this threshold to the size of each large block freed (up to 32 MiB), and
     // the list's build scratch then stayed resident after every rebuild.
     mallopt(M_MMAP_THRESHOLD, 1 << 20);
-    // Below that the heap keeps what it freed (at most a few MB: the cell grid's starts,
-    // the gather table's crossings) instead of shrinking and faulting it back in at
-    // every rebuild.
+    // Below that the heap keeps what it freed instead of shrinking and faulting it back in
+    // at every rebuild (the relax scene at 409,600 disks: ~250 brk calls in 40 steps, the
+    // heap at most 3.6 MB).
     mallopt(M_TRIM_THRESHOLD, 64 << 20);
 #endif
 #ifdef GRAINS_HAVE_MPI

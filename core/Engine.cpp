@@ -1,5 +1,7 @@
 #include "core/Engine.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -140,16 +142,13 @@ void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead) {
     const auto pairKernel = kernels_.pairForces;
     const EffectSet effects = settings_.effects;
     const ContactParams cp = settings_.contact;
-#pragma omp parallel for schedule(static) num_threads(settings_.threads)
-    for (std::size_t b = 0; b < nb; ++b) {
+    auto pairBlock = [&](std::size_t b) {
         const std::size_t begin = b * kPairBlock, end = std::min(pairs, begin + kPairBlock);
         if (pairKernel)
             pairKernel(cp, in, out, begin, end, updateHistory, blockSums_[b]);
         else
             pairForcesReference(effects, cp, in, out, begin, end, updateHistory, blockSums_[b]);
-    }
-    sums_ = PairBlockSums{};
-    for (const auto& s : blockSums_) sums_ += s;
+    };
 
     const std::size_t n = p_.size();
     const std::size_t chunks = list_.forceChunkCount();
@@ -177,8 +176,18 @@ void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead) {
                           kickAhead,
                           chunkKinetic_.data()};
     const auto sumFn = kernels_.sumForcesAndKick;
-#pragma omp parallel for schedule(static) num_threads(settings_.threads)
-    for (std::size_t c = 0; c < chunks; ++c) sumFn(fa, c);
+    // Each thread computes an even share of the pair blocks and sums each chunk right
+    // behind the last block it reads (ForcePassSchedule): the same bits in any order.
+    const auto shares = static_cast<std::size_t>(settings_.threads);
+    schedule_.plan(list_.chunkBlocks, nb, shares);
+#pragma omp parallel num_threads(settings_.threads)
+    {
+        const auto team = static_cast<std::size_t>(omp_get_num_threads());
+        for (auto u = static_cast<std::size_t>(omp_get_thread_num()); u < shares; u += team)
+            schedule_.run(u, pairBlock, [&](std::size_t c) { sumFn(fa, c); });
+    }
+    sums_ = PairBlockSums{};
+    for (const auto& s : blockSums_) sums_ += s;
 }
 
 void Engine::step(std::int64_t count) {

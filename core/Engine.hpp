@@ -10,6 +10,7 @@
 #include "core/Box.hpp"
 #include "core/BoxControl.hpp"
 #include "core/CellGrid.hpp"
+#include "core/ForcePassSchedule.hpp"
 #include "core/Observables.hpp"
 #include "core/ParticleStore.hpp"
 #include "core/VerletList.hpp"
@@ -91,6 +92,7 @@ class Engine {
     AlignedBuffer<double> pairFx_, pairFy_, pairTq_;
     void sizePairScratch();
     std::vector<PairBlockSums> blockSums_;
+    ForcePassSchedule schedule_;
     std::array<double, 2> pendingScale_{1.0, 1.0};  // remap owed by the next kick-drift
     bool velocitiesAhead_ = false;      // the last force pass also gave the next first half kick
     std::vector<double> chunkKinetic_;  // per force chunk: sum m vx^2, sum m vy^2

@@ -304,6 +304,7 @@ void VerletList::buildGatherTable(std::size_t n, int threads) {
     }
     for (std::size_t b = 0; b < blocks; ++b) gatherStart[b + 1] += gatherStart[b];
     gatherSlots.resize(L * static_cast<std::size_t>(gatherStart[blocks]));
+    chunkBlocks.resize(chunks);
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (std::size_t c = 0; c < chunks; ++c) {
         const std::size_t begin = c * size, end = std::min(n, begin + size);
@@ -319,9 +320,21 @@ void VerletList::buildGatherTable(std::size_t n, int threads) {
             cursor[i] = 0;
             for (std::int32_t k = rowStart[i]; k < rowStart[i + 1]; ++k) put(i, k);
         }
+        // The blocks of the crossings (in pair order, all before the chunk's own rows'
+        // pairs), then those of its own rows.
+        const auto own0 = static_cast<std::size_t>(rowStart[begin]);
+        const auto own1 = static_cast<std::size_t>(rowStart[end]);
+        std::vector<std::int32_t>& needed = chunkBlocks[c];
+        needed.clear();
+        auto need = [&](std::size_t k) {
+            const auto block = static_cast<std::int32_t>(k / kPairBlock);
+            if (needed.empty() || needed.back() != block) needed.push_back(block);
+        };
         forEachInbound(c, [&](std::size_t k, std::size_t j) {
             put(j, static_cast<std::int32_t>(k) | kSecondMember);
+            if (k < own0) need(k);
         });
+        for (std::size_t k = own0; k < own1; k = (k / kPairBlock + 1) * kPairBlock) need(k);
     }
 }
 

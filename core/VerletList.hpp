@@ -11,12 +11,14 @@
 // stress per chunk.
 #include <cstdint>
 #include <span>
+#include <vector>
 
 #include "core/AlignedVector.hpp"
 #include "core/Box.hpp"
 #include "core/CellGrid.hpp"
 #include "core/ParticleStore.hpp"
 #include "kernels/GatherTable.hpp"
+#include "kernels/PairKernelTypes.hpp"
 
 namespace grains {
 
@@ -64,6 +66,10 @@ class VerletList {
     static constexpr std::size_t kGatherLanes = gather_table::kLanes;
     static constexpr std::int32_t kSecondMember = gather_table::kSecondMember;
     AlignedBuffer<std::int32_t> gatherStart, gatherSlots;
+    // Per force chunk, the pair blocks (kPairBlock pairs each, the kernel's unit) holding
+    // the pairs its particles sum, ascending: the force pass sums a chunk as soon as these
+    // are computed, while their forces are still in cache (ForcePassSchedule).
+    std::vector<std::vector<std::int32_t>> chunkBlocks;
     AlignedBuffer<double> history0, history1;
 
   private:

@@ -64,7 +64,8 @@ std::vector<PairKey> listedPairs(const VerletList& l) {
 
 // CSR rows, sorted pairs with i < j, and the gather table: each particle's lane lists its
 // own row, then the pairs whose second member it is (sign bit set), in pair order, then
-// padding (the pair count); a block has as many slots as its busiest lane needs.
+// padding (the pair count); a block has as many slots as its busiest lane needs. Each
+// force chunk names the pair blocks it reads.
 void expectConsistentLayout(const VerletList& l, std::size_t n, const std::string& what) {
     ASSERT_EQ(l.particleCount(), n) << what;
     ASSERT_EQ(l.rowStart.size(), n + 1) << what;
@@ -110,6 +111,18 @@ void expectConsistentLayout(const VerletList& l, std::size_t n, const std::strin
             want.resize(busiest, padding);
             ASSERT_EQ(got, want) << what << ": gather lane of particle " << b * L + lane;
         }
+    }
+    // Each chunk lists the pair blocks its particles read, ascending, each once.
+    ASSERT_EQ(l.chunkBlocks.size(), l.forceChunkCount()) << what;
+    for (std::size_t c = 0; c < l.forceChunkCount(); ++c) {
+        std::vector<std::int32_t> want;
+        for (std::size_t i = c * size; i < std::min(n, (c + 1) * size); ++i)
+            for (const std::int32_t entry : expected[i])
+                want.push_back(static_cast<std::int32_t>(
+                    static_cast<std::size_t>(entry & gather_table::kPairIndex) / kPairBlock));
+        std::sort(want.begin(), want.end());
+        want.erase(std::unique(want.begin(), want.end()), want.end());
+        ASSERT_EQ(l.chunkBlocks[c], want) << what << ": pair blocks of force chunk " << c;
     }
 }
 

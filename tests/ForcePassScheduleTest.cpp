@@ -1,0 +1,137 @@
+// The force pass's schedule: over 1 to 4 shares, run one per thread or one after another
+// on a single thread, every pair block is computed once, every chunk is summed once, after
+// all the blocks it reads and before any block that reads it again (its kick would change
+// what that block reads). Chunk layouts: those of real lists and synthetic ones with
+// crossings, periodic wrap-arounds and chunks that read nothing.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <atomic>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/ForcePassSchedule.hpp"
+#include "core/Rng.hpp"
+#include "core/VerletList.hpp"
+
+namespace grains {
+namespace {
+
+using ChunkBlocks = std::vector<std::vector<std::int32_t>>;
+
+// Chunks of about `per` blocks each, in order; each also reads the last blocks of the
+// chunk before (its crossings); the last chunk reads the first blocks (the wrap-around);
+// with `gaps`, some chunks read nothing at all.
+ChunkBlocks synthetic(std::size_t chunks, std::size_t per, bool gaps, std::uint64_t seed) {
+    Rng rng(seed);
+    ChunkBlocks out(chunks);
+    std::int32_t next = 0;
+    for (std::size_t c = 0; c < chunks; ++c) {
+        if (gaps && rng.uniform() < 0.2) continue;
+        std::vector<std::int32_t>& need = out[c];
+        if (next > 0) need.push_back(next - 1);
+        if (c + 1 == chunks && next > 2) need.insert(need.begin(), {0, 1});
+        const auto own = static_cast<std::int32_t>(1 + rng.uniform() * static_cast<double>(per));
+        for (std::int32_t b = 0; b < own; ++b) need.push_back(next + b);
+        std::sort(need.begin(), need.end());
+        need.erase(std::unique(need.begin(), need.end()), need.end());
+        next += own;
+    }
+    return out;
+}
+
+std::size_t blockCount(const ChunkBlocks& chunks) {
+    std::int32_t last = -1;
+    for (const auto& need : chunks)
+        if (!need.empty()) last = std::max(last, need.back());
+    return static_cast<std::size_t>(last + 1);
+}
+
+// Runs every share (one per thread if `parallel`, else in order on this thread) and checks
+// the contract; returns a description of the first breach, or "".
+std::string breachOf(ForcePassSchedule& schedule, const ChunkBlocks& chunks, std::size_t shares,
+                     bool parallel) {
+    const std::size_t blocks = blockCount(chunks);
+    std::vector<std::vector<std::size_t>> readers(blocks);
+    for (std::size_t c = 0; c < chunks.size(); ++c)
+        for (const std::int32_t b : chunks[c]) readers[static_cast<std::size_t>(b)].push_back(c);
+    auto computed = std::make_unique<std::atomic<int>[]>(blocks);
+    auto summed = std::make_unique<std::atomic<int>[]>(chunks.size());
+    std::atomic<bool> bad{false};
+    std::string breach;
+    auto fail = [&](const std::string& what) {
+        if (!bad.exchange(true)) breach = what;
+    };
+    auto computeBlock = [&](std::size_t b) {
+        for (const std::size_t c : readers[b])
+            if (summed[c].load())
+                fail("block " + std::to_string(b) + " after its chunk " + std::to_string(c) +
+                     " was summed");
+        if (computed[b].fetch_add(1) != 0) fail("block " + std::to_string(b) + " twice");
+    };
+    auto sumChunk = [&](std::size_t c) {
+        for (const std::int32_t b : chunks[c])
+            if (!computed[static_cast<std::size_t>(b)].load())
+                fail("chunk " + std::to_string(c) + " before its block " + std::to_string(b));
+        if (summed[c].fetch_add(1) != 0) fail("chunk " + std::to_string(c) + " twice");
+    };
+    schedule.plan(chunks, blocks, shares);
+    if (parallel) {
+#pragma omp parallel for schedule(static, 1) num_threads(static_cast <int>(shares))
+        for (std::size_t u = 0; u < shares; ++u) schedule.run(u, computeBlock, sumChunk);
+    } else {
+        for (std::size_t u = 0; u < shares; ++u) schedule.run(u, computeBlock, sumChunk);
+    }
+    if (bad) return breach;
+    for (std::size_t b = 0; b < blocks; ++b)
+        if (computed[b].load() != 1) return "block " + std::to_string(b) + " never computed";
+    for (std::size_t c = 0; c < chunks.size(); ++c)
+        if (summed[c].load() != 1) return "chunk " + std::to_string(c) + " never summed";
+    return "";
+}
+
+TEST(ForcePassSchedule, SyntheticLayoutsKeepTheContract) {
+    ForcePassSchedule schedule;  // reused, as by the engine: each plan starts a new pass
+    for (std::uint64_t seed = 1; seed <= 30; ++seed)
+        for (const bool gaps : {false, true})
+            for (std::size_t shares = 1; shares <= 4; ++shares)
+                for (const bool parallel : {false, true}) {
+                    const std::size_t chunks = 1 + seed % 13, per = 1 + seed % 5;
+                    const ChunkBlocks layout = synthetic(chunks, per, gaps, seed);
+                    EXPECT_EQ(breachOf(schedule, layout, shares, parallel), "")
+                        << "seed " << seed << ", " << chunks << " chunks, gaps " << gaps << ", "
+                        << shares << " shares, parallel " << parallel;
+                }
+}
+
+TEST(ForcePassSchedule, RealListsKeepTheContract) {
+    // Disks in a periodic box, sorted along the cells as the engine sorts them.
+    for (const std::size_t n : {3000u, 20000u}) {
+        const double side = std::sqrt(static_cast<double>(n) / 0.7);
+        ParticleStore p;
+        p.resize(n);
+        Rng rng(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            p.radius[i] = i % 2 == 0 ? 0.5 : 0.7;
+            p.x[i] = rng.uniform() * side;
+            p.y[i] = rng.uniform() * side;
+        }
+        p.setMassesFromRadii(1.0, 0.5);
+        const Box box{side, side};
+        CellGrid grid;
+        ASSERT_TRUE(grid.bin(p.x.data(), p.y.data(), n, box, 1.7));
+        p.permute(grid.members());
+        VerletList list;
+        list.build(p, box, 0.3, 2);
+        ASSERT_GT(list.forceChunkCount(), 2u);
+        ForcePassSchedule schedule;
+        for (std::size_t shares = 1; shares <= 3; ++shares)
+            EXPECT_EQ(breachOf(schedule, list.chunkBlocks, shares, true), "")
+                << n << " disks, " << shares << " shares";
+    }
+}
+
+}  // namespace
+}  // namespace grains

@@ -67,9 +67,12 @@ void ForcePassSchedule::plan(const std::vector<std::vector<std::int32_t>>& chunk
                 readyAt = std::max(readyAt, position_[static_cast<std::size_t>(b)] + 1);
         chunks_[u].push_back({static_cast<std::int32_t>(c), readyAt});
     }
-    for (auto& mine : chunks_)
-        std::stable_sort(mine.begin(), mine.end(),
+    for (std::size_t u = 0; u < shares_; ++u) {
+        std::stable_sort(chunks_[u].begin(), chunks_[u].end(),
                          [](const Chunk& x, const Chunk& y) { return x.readyAt < y.readyAt; });
+        // Room for all of them here: run() then allocates nothing on its thread.
+        waiting_[u].reserve(chunks_[u].size());
+    }
 }
 
 bool ForcePassSchedule::othersDone(std::size_t u, std::int32_t chunk) const {

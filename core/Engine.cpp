@@ -94,9 +94,8 @@ void Engine::rebuildList() {
         if (p_.x[i] >= box_.lx) p_.x[i] = 0.0, ++p_.imageX[i];
         if (p_.y[i] >= box_.ly) p_.y[i] = 0.0, ++p_.imageY[i];
     }
-    // The pair forces are recomputed right after the build: free them for the peak of the
-    // relabel and the build.
-    releaseScratch();
+    // The pair-force slots stay: a few blocks' worth (ForcePassSchedule), not worth a
+    // release and a fresh allocation (page faults) at every rebuild.
     const bool sortDue = settings_.sortEvery > 0 &&
                          (list_.builds() == 0 || step_ - lastSortStep_ >= settings_.sortEvery);
     if (sortDue && sortGrid_.bin(p_.x.data(), p_.y.data(), n, box_, 2.0 * rmax_ + settings_.skin)) {
@@ -110,14 +109,25 @@ void Engine::rebuildList() {
 #pragma omp parallel for schedule(static) num_threads(settings_.threads)
     for (std::size_t i = 0; i < n; ++i) p_.xBuild[i] = p_.x[i], p_.yBuild[i] = p_.y[i];
     boxAtBuild_ = box_;
+    planForcePass();
+}
+
+void Engine::planForcePass() {
+    schedule_.plan(list_.chunkBlocks, blocksOf(list_.pairCount(), kPairBlock),
+                   static_cast<std::size_t>(settings_.threads));
+    list_.placePairForces(schedule_.blockSlots(), schedule_.slotCount(), settings_.threads);
     sizePairScratch();
 }
 
+std::size_t Engine::pairScratchSize() const {
+    return schedule_.slotCount() * kPairBlock + 1;
+}
+
 void Engine::sizePairScratch() {
-    const std::size_t pairs = list_.pairCount();
+    const std::size_t size = pairScratchSize();
     for (auto* a : {&pairFx_, &pairFy_, &pairTq_}) {
-        a->resize(pairs + 1);
-        (*a)[pairs] = 0.0;
+        a->resize(size);
+        (*a)[size - 1] = 0.0;
     }
 }
 
@@ -130,7 +140,7 @@ void Engine::releaseScratch() {
 
 void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead) {
     const std::size_t pairs = list_.pairCount();
-    if (pairFx_.size() != pairs + 1) sizePairScratch();  // after releaseScratch()
+    if (pairFx_.size() != pairScratchSize()) sizePairScratch();  // after releaseScratch()
     const PairInputs in{list_.pairI.data(), list_.pairJ.data(), pairs,        p_.x.data(),
                         p_.y.data(),        p_.vx.data(),       p_.vy.data(), p_.omega.data(),
                         p_.radius.data(),   p_.mass.data(),     box_.lx,      box_.ly,
@@ -142,12 +152,17 @@ void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead) {
     const auto pairKernel = kernels_.pairForces;
     const EffectSet effects = settings_.effects;
     const ContactParams cp = settings_.contact;
+    const std::vector<std::int32_t>& slots = schedule_.blockSlots();
     auto pairBlock = [&](std::size_t b) {
         const std::size_t begin = b * kPairBlock, end = std::min(pairs, begin + kPairBlock);
+        PairOutputs at = out;  // this block's forces go to its slot
+        const std::size_t slot = static_cast<std::size_t>(slots[b]) * kPairBlock;
+        at.fx += slot, at.fy += slot, at.tq += slot;
+        at.forceBase = begin;
         if (pairKernel)
-            pairKernel(cp, in, out, begin, end, updateHistory, blockSums_[b]);
+            pairKernel(cp, in, at, begin, end, updateHistory, blockSums_[b]);
         else
-            pairForcesReference(effects, cp, in, out, begin, end, updateHistory, blockSums_[b]);
+            pairForcesReference(effects, cp, in, at, begin, end, updateHistory, blockSums_[b]);
     };
 
     const std::size_t n = p_.size();
@@ -178,8 +193,8 @@ void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead) {
     const auto sumFn = kernels_.sumForcesAndKick;
     // Each thread computes an even share of the pair blocks and sums each chunk right
     // behind the last block it reads (ForcePassSchedule): the same bits in any order.
-    const auto shares = static_cast<std::size_t>(settings_.threads);
-    schedule_.plan(list_.chunkBlocks, nb, shares);
+    const std::size_t shares = schedule_.shares();
+    schedule_.beginPass();
 #pragma omp parallel num_threads(settings_.threads)
     {
         const auto team = static_cast<std::size_t>(omp_get_num_threads());

@@ -67,9 +67,9 @@ class Engine {
     // The largest time step for which the stiffest contact stays stable (Verlet: 2/omega_max).
     double stableTimeStep() const;
 
-    // Frees the per-pair force scratch (24 bytes per listed pair) and the cell binnings,
-    // e.g. before the final state is copied out; the next force evaluation allocates them
-    // again, so nothing of the state is lost.
+    // Frees the pair-force slots and the cell binnings, e.g. before the final state is
+    // copied out; the next force evaluation allocates them again, so nothing of the state
+    // is lost.
     void releaseScratch();
 
   private:
@@ -86,10 +86,13 @@ class Engine {
     KernelSet kernels_{};
     VerletList list_;
     CellGrid sortGrid_;
-    // One entry per listed pair, written in full by every force evaluation (a kernel writes
-    // tq whenever rotation is on): no zero-fill at each rebuild. One more, always 0, that
-    // the gather table's padding points at.
+    // The pair forces, in the slots of schedule_ (kPairBlock pairs each, reused within a
+    // force evaluation), written in full before they are read (a kernel writes tq whenever
+    // rotation is on): no zero-fill. One more entry, always 0, that the gather table's
+    // padding points at.
     AlignedBuffer<double> pairFx_, pairFy_, pairTq_;
+    void planForcePass();  // after every list build or restore
+    std::size_t pairScratchSize() const;
     void sizePairScratch();
     std::vector<PairBlockSums> blockSums_;
     ForcePassSchedule schedule_;

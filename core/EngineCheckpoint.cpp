@@ -238,7 +238,7 @@ Engine EngineCheckpointAccess::restore(const Hdf5File& f, const std::string& g,
         !inRange(e.p_.id, n - 1))
         throw InputError(where + ": Verlet list or particle ids out of range");
     l.buildGatherTable(n);  // derived from the pairs, not saved
-    e.sizePairScratch();
+    e.planForcePass();
     return e;
 }
 

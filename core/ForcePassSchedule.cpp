@@ -1,7 +1,10 @@
 #include "core/ForcePassSchedule.hpp"
 
 #include <algorithm>
+#include <functional>
+#include <queue>
 #include <thread>
+#include <utility>
 
 #if defined(__x86_64__)
 #include <immintrin.h>
@@ -9,12 +12,31 @@
 
 namespace grains {
 
+ForcePassSchedule::ForcePassSchedule(const ForcePassSchedule& other) {
+    *this = other;
+}
+
+ForcePassSchedule& ForcePassSchedule::operator=(const ForcePassSchedule& other) {
+    if (this == &other) return *this;
+    shares_ = other.shares_;
+    begin_ = other.begin_;
+    order_ = other.order_;
+    chunks_ = other.chunks_;
+    foreign_ = other.foreign_;
+    exported_ = other.exported_;
+    slot_ = other.slot_;
+    slotCount_ = other.slotCount_;
+    waiting_ = other.waiting_;
+    pass_ = other.pass_;
+    doneSize_ = other.doneSize_;  // fresh entries hold pass 0, never a current pass
+    done_ = std::make_unique<std::atomic<std::int64_t>[]>(doneSize_);
+    return *this;
+}
+
 void ForcePassSchedule::plan(const std::vector<std::vector<std::int32_t>>& chunkBlocks,
                              std::size_t blocks, std::size_t shares) {
-    chunkBlocks_ = &chunkBlocks;
     shares_ = std::max<std::size_t>(1, shares);
-    ++pass_;
-    if (doneSize_ < blocks) {  // fresh entries hold pass 0, never a current pass
+    if (doneSize_ < blocks) {
         done_ = std::make_unique<std::atomic<std::int64_t>[]>(blocks);
         doneSize_ = blocks;
     }
@@ -42,13 +64,17 @@ void ForcePassSchedule::plan(const std::vector<std::vector<std::int32_t>>& chunk
     }
 
     // A block that a later share's chunk reads goes first in its share's order.
+    foreign_.resize(chunks);
     exported_.assign(blocks, 0);
-    for (c = 0; c < chunks; ++c)
+    for (c = 0; c < chunks; ++c) {
+        foreign_[c].clear();
         for (const std::int32_t b : chunkBlocks[c]) {
             if (static_cast<std::size_t>(b) >= begin_[ownerOf(c)]) break;
+            foreign_[c].push_back(b);
             exported_[static_cast<std::size_t>(b)] = 1;
         }
-    position_.resize(blocks);
+    }
+    std::vector<std::int32_t> position(blocks);
     for (std::size_t u = 0; u < shares_; ++u) {
         std::vector<std::int32_t>& order = order_[u];
         order.clear();
@@ -56,7 +82,7 @@ void ForcePassSchedule::plan(const std::vector<std::vector<std::int32_t>>& chunk
             for (std::size_t b = begin_[u]; b < begin_[u + 1]; ++b)
                 if (exported_[b] == exported) order.push_back(static_cast<std::int32_t>(b));
         for (std::size_t p = 0; p < order.size(); ++p)
-            position_[static_cast<std::size_t>(order[p])] = static_cast<std::int32_t>(p);
+            position[static_cast<std::size_t>(order[p])] = static_cast<std::int32_t>(p);
         chunks_[u].clear();
     }
     for (c = 0; c < chunks; ++c) {
@@ -64,7 +90,7 @@ void ForcePassSchedule::plan(const std::vector<std::vector<std::int32_t>>& chunk
         std::int32_t readyAt = 0;
         for (const std::int32_t b : chunkBlocks[c])
             if (static_cast<std::size_t>(b) >= begin_[u])
-                readyAt = std::max(readyAt, position_[static_cast<std::size_t>(b)] + 1);
+                readyAt = std::max(readyAt, position[static_cast<std::size_t>(b)] + 1);
         chunks_[u].push_back({static_cast<std::int32_t>(c), readyAt});
     }
     for (std::size_t u = 0; u < shares_; ++u) {
@@ -73,15 +99,57 @@ void ForcePassSchedule::plan(const std::vector<std::vector<std::int32_t>>& chunk
         // Room for all of them here: run() then allocates nothing on its thread.
         waiting_[u].reserve(chunks_[u].size());
     }
+    assignSlots(chunkBlocks);
 }
 
-bool ForcePassSchedule::othersDone(std::size_t u, std::int32_t chunk) const {
-    const std::size_t begin = begin_[u];
-    for (const std::int32_t b : (*chunkBlocks_)[static_cast<std::size_t>(chunk)]) {
-        if (static_cast<std::size_t>(b) >= begin) return true;  // ours from here on
+void ForcePassSchedule::assignSlots(const std::vector<std::vector<std::int32_t>>& chunkBlocks) {
+    // A block's forces live from its computation until its last chunk is summed: that is
+    // right after the position readyAt - 1 of its share's order for a chunk that waits on
+    // no other share, and an unknown time (the end of the pass) otherwise.
+    const std::size_t blocks = exported_.size();
+    constexpr std::int32_t kToTheEnd = INT32_MAX;
+    std::vector<std::int32_t> lastUse(blocks, -1);
+    for (const auto& mine : chunks_)
+        for (const Chunk& k : mine) {
+            const bool waits = !foreign_[static_cast<std::size_t>(k.chunk)].empty();
+            for (const std::int32_t b : chunkBlocks[static_cast<std::size_t>(k.chunk)]) {
+                std::int32_t& last = lastUse[static_cast<std::size_t>(b)];
+                last = exported_[static_cast<std::size_t>(b)] || waits
+                           ? kToTheEnd
+                           : std::max(last, k.readyAt - 1);
+            }
+        }
+    // Per share, in its order: the lowest free slot, freed once its block's last use has
+    // passed (interval colouring, as few slots as blocks live at once).
+    slot_.assign(blocks, 0);
+    slotCount_ = 0;
+    using Use = std::pair<std::int32_t, std::int32_t>;  // last use, slot
+    for (const std::vector<std::int32_t>& order : order_) {
+        std::priority_queue<Use, std::vector<Use>, std::greater<>> live;
+        std::priority_queue<std::int32_t, std::vector<std::int32_t>, std::greater<>> free;
+        std::int32_t slots = 0;
+        for (std::size_t p = 0; p < order.size(); ++p) {
+            while (!live.empty() && live.top().first < static_cast<std::int32_t>(p)) {
+                free.push(live.top().second);
+                live.pop();
+            }
+            std::int32_t s = slots;
+            if (free.empty())
+                ++slots;
+            else
+                s = free.top(), free.pop();
+            const auto b = static_cast<std::size_t>(order[p]);
+            slot_[b] = static_cast<std::int32_t>(slotCount_) + s;
+            live.emplace(lastUse[b], s);
+        }
+        slotCount_ += static_cast<std::size_t>(slots);
+    }
+}
+
+bool ForcePassSchedule::othersDone(std::int32_t chunk) const {
+    for (const std::int32_t b : foreign_[static_cast<std::size_t>(chunk)])
         if (done_[static_cast<std::size_t>(b)].load(std::memory_order_acquire) != pass_)
             return false;
-    }
     return true;
 }
 

@@ -1,10 +1,13 @@
 #pragma once
-// The order of a force evaluation's work over threads: which pair blocks (the contact
-// kernel's unit) each thread computes and in which order, and which force chunks (the
-// gather-and-kick unit) it sums and when. A chunk is summed as soon as every block holding
-// a pair of its particles is computed, by the thread that computes the last of them: most
-// pair forces are read back from cache, not memory. The blocks that a later thread's chunk
-// waits for come first in their thread's order, so it rarely waits.
+// The order of a force evaluation's work over threads, and where the pair forces live.
+//
+// Each thread computes a share of the pair blocks (the contact kernel's unit) and sums a
+// share of the force chunks (the gather-and-kick unit): a chunk as soon as every block
+// holding a pair of its particles is computed. So most pair forces are read back from
+// cache, and a block's forces need to live only until its last chunk is summed: blocks
+// share a few storage slots, reused in turn, instead of one array entry per listed pair
+// (24 bytes per pair that would go to memory and back at every step). The blocks that a
+// later share's chunk waits for come first in their share and keep their own slots.
 //
 // Every block and every chunk is computed exactly as in any other order, and a chunk's
 // kick comes after every block that reads its particles: the bits do not depend on the
@@ -19,15 +22,23 @@ namespace grains {
 
 class ForcePassSchedule {
   public:
-    // Scratch that every pass plans afresh: a copy starts empty (an Engine stays copyable).
     ForcePassSchedule() = default;
-    ForcePassSchedule(const ForcePassSchedule&) {}
-    ForcePassSchedule& operator=(const ForcePassSchedule&) { return *this; }
+    ForcePassSchedule(const ForcePassSchedule& other);  // the plan; fresh pass marks
+    ForcePassSchedule& operator=(const ForcePassSchedule& other);
 
     // chunkBlocks[c]: the blocks chunk c reads, ascending (VerletList::chunkBlocks), of
-    // `blocks` in all, split into `shares`. Starts a new pass.
+    // `blocks` in all, split into `shares`. Once per list.
     void plan(const std::vector<std::vector<std::int32_t>>& chunkBlocks, std::size_t blocks,
               std::size_t shares);
+
+    std::size_t shares() const { return shares_; }
+    // Block b's forces sit at [slotOf(b) S, slotOf(b) S + S) of the storage, S the block
+    // size; slotCount() slots in all.
+    const std::vector<std::int32_t>& blockSlots() const { return slot_; }
+    std::size_t slotCount() const { return slotCount_; }
+
+    // Before each force evaluation.
+    void beginPass() { ++pass_; }
 
     // Runs share u: computeBlock(b) for its blocks, sumChunk(c) for its chunks once their
     // blocks are done. A share waits only on lower shares: run each share on one thread,
@@ -40,17 +51,19 @@ class ForcePassSchedule {
         std::int32_t chunk;
         std::int32_t readyAt;  // its blocks of this share are done after this many in order
     };
-    bool othersDone(std::size_t u, std::int32_t chunk) const;
+    bool othersDone(std::int32_t chunk) const;
+    void assignSlots(const std::vector<std::vector<std::int32_t>>& chunkBlocks);
     static void pause(int spins);
 
-    const std::vector<std::vector<std::int32_t>>* chunkBlocks_ = nullptr;
     std::size_t shares_ = 1;
     std::vector<std::size_t> begin_;                  // share u: blocks [begin_[u], begin_[u + 1])
     std::vector<std::vector<std::int32_t>> order_;    // per share: its blocks, in order
     std::vector<std::vector<Chunk>> chunks_;          // per share: its chunks, by readyAt
+    std::vector<std::vector<std::int32_t>> foreign_;  // per chunk: its blocks of lower shares
+    std::vector<std::uint8_t> exported_;              // per block: a later share waits on it
+    std::vector<std::int32_t> slot_;                  // per block: its storage slot
+    std::size_t slotCount_ = 0;
     std::vector<std::vector<std::int32_t>> waiting_;  // per share: ready but for others
-    std::vector<std::int32_t> position_;              // per block: its place in its order
-    std::vector<std::uint8_t> exported_;              // per block: another share waits on it
     // Per block, the pass that last computed it (release store, acquire load).
     std::unique_ptr<std::atomic<std::int64_t>[]> done_;
     std::size_t doneSize_ = 0;
@@ -67,7 +80,7 @@ void ForcePassSchedule::run(std::size_t u, ComputeBlock&& computeBlock, SumChunk
     auto sumReady = [&](std::size_t computed) {
         std::size_t kept = 0;
         for (const std::int32_t c : waiting)
-            if (othersDone(u, c))
+            if (othersDone(c))
                 sumChunk(static_cast<std::size_t>(c));
             else
                 waiting[kept++] = c;
@@ -75,7 +88,7 @@ void ForcePassSchedule::run(std::size_t u, ComputeBlock&& computeBlock, SumChunk
         for (; next < mine.size() && static_cast<std::size_t>(mine[next].readyAt) <= computed;
              ++next) {
             const std::int32_t c = mine[next].chunk;
-            if (othersDone(u, c))
+            if (othersDone(c))
                 sumChunk(static_cast<std::size_t>(c));
             else
                 waiting.push_back(c);

@@ -338,6 +338,22 @@ void VerletList::buildGatherTable(std::size_t n, int threads) {
     }
 }
 
+void VerletList::placePairForces(std::span<const std::int32_t> blockSlots, std::size_t slots,
+                                 int threads) {
+    const auto pairs = static_cast<std::int32_t>(pairJ.size());
+    const auto padding = static_cast<std::int32_t>(slots * kPairBlock);
+    constexpr auto kBlock = static_cast<std::int32_t>(kPairBlock);
+    const std::size_t entries = gatherSlots.size();
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::size_t e = 0; e < entries; ++e) {
+        const std::int32_t entry = gatherSlots[e], k = entry & gather_table::kPairIndex;
+        gatherSlots[e] =
+            k == pairs ? padding
+                       : (blockSlots[static_cast<std::size_t>(k / kBlock)] * kBlock + k % kBlock) |
+                             (entry & kSecondMember);
+    }
+}
+
 void VerletList::relabel(std::span<const std::int32_t> order) {
     std::vector<std::int32_t> newSlot(order.size());
     for (std::size_t s = 0; s < order.size(); ++s)

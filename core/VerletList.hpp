@@ -51,6 +51,11 @@ class VerletList {
 
     // Recomputes the gather table from rowStart and pairJ (after a build or a restore).
     void buildGatherTable(std::size_t n, int threads = 1);
+    // Points the gather table at a pair-force storage of `slots` slots of kPairBlock pairs
+    // (ForcePassSchedule): pair k's entry becomes blockSlots[k / kPairBlock] kPairBlock +
+    // k % kPairBlock, the padding slots kPairBlock (a zero there).
+    void placePairForces(std::span<const std::int32_t> blockSlots, std::size_t slots,
+                         int threads = 1);
     std::int64_t builds() const { return builds_; }
     bool usedCells() const { return usedCells_; }
 
@@ -62,7 +67,8 @@ class VerletList {
     // [gatherStart[b], gatherStart[b + 1]), b = i / kGatherLanes: its own row, then the
     // pairs whose second member it is, marked by kSecondMember, then padding, the index
     // pairCount() (the force arrays hold a zero there). A block has as many slots as its
-    // busiest particle needs: one 8-lane load per slot and field sums a whole block.
+    // busiest particle needs: one 8-lane load per slot and field sums a whole block. The
+    // engine then points the entries at its pair-force storage (placePairForces).
     static constexpr std::size_t kGatherLanes = gather_table::kLanes;
     static constexpr std::int32_t kSecondMember = gather_table::kSecondMember;
     AlignedBuffer<std::int32_t> gatherStart, gatherSlots;

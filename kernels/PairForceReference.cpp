@@ -19,8 +19,8 @@ void pairForcesReference(EffectSet e, const ContactParams& cp, const PairInputs&
         const double rsq = dx * dx + dy * dy;
         const double radsum = in.radius[i] + in.radius[j];
         if (rsq >= radsum * radsum) {
-            out.fx[k] = out.fy[k] = 0.0;
-            if (e.tangential()) out.tq[k] = 0.0;
+            out.fx[k - out.forceBase] = out.fy[k - out.forceBase] = 0.0;
+            if (e.tangential()) out.tq[k - out.forceBase] = 0.0;
             if (friction) {
                 out.history0[k] = 0.0;  // contact lost: history forgotten
                 if (projected) out.history1[k] = 0.0;
@@ -114,11 +114,11 @@ void pairForcesReference(EffectSet e, const ContactParams& cp, const PairInputs&
                     out.history0[k] = -eny * hx + enx * hy;
                 }
             }
-            out.tq[k] = enx * fty - eny * ftx;
+            out.tq[k - out.forceBase] = enx * fty - eny * ftx;
         }
         const double fx = fn * enx + ftx, fy = fn * eny + fty;
-        out.fx[k] = fx;
-        out.fy[k] = fy;
+        out.fx[k - out.forceBase] = fx;
+        out.fy[k - out.forceBase] = fy;
         sums.wxx += dx * fx;
         sums.wyy += dy * fy;
         sums.wxy += dx * fy;

@@ -284,14 +284,14 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
                                          xsimd::select(touch, -eny * hx + enx * hy, zero));
                     }
                 }
-                simd::storePairs(out.tq, k, valid,
+                simd::storePairs(out.tq, k - out.forceBase, valid,
                                  xsimd::select(touch, enx * fty - eny * ftx, zero));
             }
         }
         const Batch fx = xsimd::select(touch, fn * enx + ftx, zero);
         const Batch fy = xsimd::select(touch, fn * eny + fty, zero);
-        simd::storePairs(out.fx, k, valid, fx);
-        simd::storePairs(out.fy, k, valid, fy);
+        simd::storePairs(out.fx, k - out.forceBase, valid, fx);
+        simd::storePairs(out.fy, k - out.forceBase, valid, fy);
         if (valid == W) {
             sWxx = sWxx + dx * fx;
             sWyy = sWyy + dy * fy;

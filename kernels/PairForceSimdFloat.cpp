@@ -183,15 +183,15 @@ void pairForcesSimdFloat(const ContactParams& cp, const PairInputs& in, const Pa
                                       xsimd::select(simdf::widenMask(touch), xiKept, dzero));
                 }
                 simdf::storePairs(
-                    out.tq, k, valid,
+                    out.tq, k - out.forceBase, valid,
                     xsimd::select(simdf::widenMask(touch), widen(enx * fty - eny * ftx), dzero));
             }
         }
         const auto touchD = simdf::widenMask(touch);
         const DBatch fx = xsimd::select(touchD, widen(fn * enx + ftx), dzero);
         const DBatch fy = xsimd::select(touchD, widen(fn * eny + fty), dzero);
-        simdf::storePairs(out.fx, k, valid, fx);
-        simdf::storePairs(out.fy, k, valid, fy);
+        simdf::storePairs(out.fx, k - out.forceBase, valid, fx);
+        simdf::storePairs(out.fy, k - out.forceBase, valid, fy);
         alignas(64) double laneValid[W];
         for (std::size_t l = 0; l < W; ++l) laneValid[l] = l < valid ? 1.0 : 0.0;
         const DBatch vmask = DBatch::load_aligned(laneValid);

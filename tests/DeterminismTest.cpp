@@ -88,7 +88,8 @@ void expectIdentical(const RunResult& a, const RunResult& b, const std::string& 
     GRAINS_SAME(pairI);
     GRAINS_SAME(pairJ);
     GRAINS_SAME(gatherStart);
-    GRAINS_SAME(gatherSlots);
+    // Not gatherSlots: it points into the pair-force slots, laid out per thread count
+    // (ForcePassSchedule); the pairs each particle sums are those of the same list.
     GRAINS_SAME(history0);
     GRAINS_SAME(history1);
 #undef GRAINS_SAME

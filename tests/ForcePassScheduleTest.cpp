@@ -1,13 +1,15 @@
 // The force pass's schedule: over 1 to 4 shares, run one per thread or one after another
 // on a single thread, every pair block is computed once, every chunk is summed once, after
-// all the blocks it reads and before any block that reads it again (its kick would change
-// what that block reads). Chunk layouts: those of real lists and synthetic ones with
-// crossings, periodic wrap-arounds and chunks that read nothing.
+// all the blocks it reads, while their slots still hold them, and before any block that
+// reads it again (its kick would change what that block reads). Chunk layouts: those of
+// real lists and synthetic ones with crossings, periodic wrap-arounds and chunks that
+// read nothing. The slots are fewer than the blocks.
 #include <gtest/gtest.h>
 #include <omp.h>
 
 #include <algorithm>
 #include <atomic>
+#include <iostream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -57,6 +59,14 @@ std::string breachOf(ForcePassSchedule& schedule, const ChunkBlocks& chunks, std
     std::vector<std::vector<std::size_t>> readers(blocks);
     for (std::size_t c = 0; c < chunks.size(); ++c)
         for (const std::int32_t b : chunks[c]) readers[static_cast<std::size_t>(b)].push_back(c);
+    schedule.plan(chunks, blocks, shares);
+    schedule.beginPass();
+    // What each slot holds: the block last computed into it.
+    const std::vector<std::int32_t>& slotOf = schedule.blockSlots();
+    auto slots = std::make_unique<std::atomic<std::int32_t>[]>(schedule.slotCount());
+    for (std::size_t b = 0; b < blocks; ++b)
+        if (slotOf[b] < 0 || static_cast<std::size_t>(slotOf[b]) >= schedule.slotCount())
+            return "block " + std::to_string(b) + " has no valid slot";
     auto computed = std::make_unique<std::atomic<int>[]>(blocks);
     auto summed = std::make_unique<std::atomic<int>[]>(chunks.size());
     std::atomic<bool> bad{false};
@@ -70,14 +80,18 @@ std::string breachOf(ForcePassSchedule& schedule, const ChunkBlocks& chunks, std
                 fail("block " + std::to_string(b) + " after its chunk " + std::to_string(c) +
                      " was summed");
         if (computed[b].fetch_add(1) != 0) fail("block " + std::to_string(b) + " twice");
+        slots[static_cast<std::size_t>(slotOf[b])].store(static_cast<std::int32_t>(b));
     };
     auto sumChunk = [&](std::size_t c) {
         for (const std::int32_t b : chunks[c])
             if (!computed[static_cast<std::size_t>(b)].load())
                 fail("chunk " + std::to_string(c) + " before its block " + std::to_string(b));
+            else if (slots[static_cast<std::size_t>(slotOf[static_cast<std::size_t>(b)])].load() !=
+                     b)
+                fail("chunk " + std::to_string(c) + ": the slot of block " + std::to_string(b) +
+                     " was overwritten");
         if (summed[c].fetch_add(1) != 0) fail("chunk " + std::to_string(c) + " twice");
     };
-    schedule.plan(chunks, blocks, shares);
     if (parallel) {
 #pragma omp parallel for schedule(static, 1) num_threads(static_cast <int>(shares))
         for (std::size_t u = 0; u < shares; ++u) schedule.run(u, computeBlock, sumChunk);
@@ -93,7 +107,7 @@ std::string breachOf(ForcePassSchedule& schedule, const ChunkBlocks& chunks, std
 }
 
 TEST(ForcePassSchedule, SyntheticLayoutsKeepTheContract) {
-    ForcePassSchedule schedule;  // reused, as by the engine: each plan starts a new pass
+    ForcePassSchedule schedule;  // reused, as by the engine
     for (std::uint64_t seed = 1; seed <= 30; ++seed)
         for (const bool gaps : {false, true})
             for (std::size_t shares = 1; shares <= 4; ++shares)
@@ -127,9 +141,13 @@ TEST(ForcePassSchedule, RealListsKeepTheContract) {
         list.build(p, box, 0.3, 2);
         ASSERT_GT(list.forceChunkCount(), 2u);
         ForcePassSchedule schedule;
-        for (std::size_t shares = 1; shares <= 3; ++shares)
+        for (std::size_t shares = 1; shares <= 3; ++shares) {
             EXPECT_EQ(breachOf(schedule, list.chunkBlocks, shares, true), "")
                 << n << " disks, " << shares << " shares";
+            const std::size_t blocks = blockCount(list.chunkBlocks);
+            std::cout << n << " disks, " << shares << " shares: " << schedule.slotCount()
+                      << " slots for " << blocks << " blocks\n";
+        }
     }
 }
 

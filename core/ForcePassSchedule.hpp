@@ -32,8 +32,8 @@ class ForcePassSchedule {
               std::size_t shares);
 
     std::size_t shares() const { return shares_; }
-    // Block b's forces sit at [slotOf(b) S, slotOf(b) S + S) of the storage, S the block
-    // size; slotCount() slots in all.
+    // Block b's forces sit at [blockSlots()[b] S, blockSlots()[b] S + S) of the storage,
+    // S the block size; slotCount() slots in all.
     const std::vector<std::int32_t>& blockSlots() const { return slot_; }
     std::size_t slotCount() const { return slotCount_; }
 

@@ -68,8 +68,9 @@ void ForcePassSchedule::plan(const std::vector<std::vector<std::int32_t>>& chunk
     exported_.assign(blocks, 0);
     for (c = 0; c < chunks; ++c) {
         foreign_[c].clear();
+        const std::size_t own = begin_[ownerOf(c)];
         for (const std::int32_t b : chunkBlocks[c]) {
-            if (static_cast<std::size_t>(b) >= begin_[ownerOf(c)]) break;
+            if (static_cast<std::size_t>(b) >= own) break;
             foreign_[c].push_back(b);
             exported_[static_cast<std::size_t>(b)] = 1;
         }

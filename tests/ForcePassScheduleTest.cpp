@@ -17,6 +17,7 @@
 #include "core/ForcePassSchedule.hpp"
 #include "core/Rng.hpp"
 #include "core/VerletList.hpp"
+#include "tests/EngineFixtures.hpp"
 
 namespace grains {
 namespace {
@@ -122,20 +123,12 @@ TEST(ForcePassSchedule, SyntheticLayoutsKeepTheContract) {
 
 TEST(ForcePassSchedule, RealListsKeepTheContract) {
     // Disks in a periodic box, sorted along the cells as the engine sorts them.
-    for (const std::size_t n : {3000u, 20000u}) {
-        const double side = std::sqrt(static_cast<double>(n) / 0.7);
-        ParticleStore p;
-        p.resize(n);
-        Rng rng(n);
-        for (std::size_t i = 0; i < n; ++i) {
-            p.radius[i] = i % 2 == 0 ? 0.5 : 0.7;
-            p.x[i] = rng.uniform() * side;
-            p.y[i] = rng.uniform() * side;
-        }
-        p.setMassesFromRadii(1.0, 0.5);
-        const Box box{side, side};
+    for (const std::int64_t n : {3000, 20000}) {
+        testing::RandomScene scene = testing::randomScene(n, 0.8, static_cast<std::uint64_t>(n));
+        ParticleStore& p = scene.particles;
+        const Box& box = scene.box;
         CellGrid grid;
-        ASSERT_TRUE(grid.bin(p.x.data(), p.y.data(), n, box, 1.7));
+        ASSERT_TRUE(grid.bin(p.x.data(), p.y.data(), p.size(), box, 1.7));
         p.permute(grid.members());
         VerletList list;
         list.build(p, box, 0.3, 2);

@@ -128,13 +128,15 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     AlignedBuffer<std::int32_t> newRowStart(n + 1);  // counts, then their prefix sum
     AlignedBuffer<std::int32_t> newJ;
     newRowStart[0] = 0;
-    std::vector<AlignedBuffer<std::int32_t>> found(static_cast<std::size_t>(std::max(1, threads)));
 #pragma omp parallel num_threads(threads)
     {
         const auto team = static_cast<std::size_t>(omp_get_num_threads());
         const auto t = static_cast<std::size_t>(omp_get_thread_num());
         const std::size_t i0 = n * t / team, i1 = n * (t + 1) / team;
-        AlignedBuffer<std::int32_t>& mine = found[t];
+        // On this thread's stack: a search resizes its buffer twice per row, and buffers
+        // side by side in one array shared their cache line, which two threads then
+        // passed back and forth (two threads searched each row 1.7x slower than one).
+        AlignedBuffer<std::int32_t> mine;
         // Room for this share of the previous list's pairs and a margin (it grows if not).
         mine.reserve(static_cast<std::size_t>(1.25 * static_cast<double>(pairJ.size()) *
                                               static_cast<double>(i1 - i0) /
@@ -147,7 +149,6 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
             newJ.resize(static_cast<std::size_t>(newRowStart[n]));
         }  // the implied barrier
         std::copy(mine.begin(), mine.end(), newJ.begin() + newRowStart[i0]);
-        AlignedBuffer<std::int32_t>().swap(mine);
     }
     const std::size_t pairs = newJ.size();
 

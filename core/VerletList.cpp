@@ -7,6 +7,8 @@
 #include <numeric>
 #include <vector>
 
+#include "core/PartnerSearch.hpp"
+
 namespace grains {
 
 namespace {
@@ -15,92 +17,6 @@ inline std::uint64_t pairKey(std::int32_t i, std::int32_t j) {
     return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(i)) << 32) |
            static_cast<std::uint32_t>(j);
 }
-
-// c + o for o in {-1, 0, 1}, periodic over [0, n): a compare instead of an integer
-// division (nine per particle and pass were ~15% of a list build).
-inline int wrapped(int c, int n) {
-    return c < 0 ? c + n : (c >= n ? c - n : c);
-}
-
-// The partners j > i of particles [i0, i1) within the list cutoff, row by row: appends
-// each row's partners to `out` in ascending order and writes its count to count[i].
-class PartnerSearch {
-  public:
-    PartnerSearch(const ParticleStore& p, const Box& box, double skin, const CellGrid* grid)
-        : x_(p.x.data()),
-          y_(p.y.data()),
-          r_(p.radius.data()),
-          n_(p.size()),
-          lx_(box.lx),
-          ly_(box.ly),
-          // The list needs no correctly rounded image: a product instead of the division
-          // per axis and candidate. The two can pick different images only for a
-          // separation within an ulp of half the box, where both images are equally far.
-          invLx_(1.0 / box.lx),
-          invLy_(1.0 / box.ly),
-          skin_(skin),
-          grid_(grid) {}
-
-    void rows(std::size_t i0, std::size_t i1, AlignedBuffer<std::int32_t>& out,
-              std::int32_t* count) const {
-        for (std::size_t i = i0; i < i1; ++i) {
-            const std::size_t at = out.size();
-            if (grid_)
-                appendFromCells(i, out);
-            else
-                appendFromAll(i, out);
-            std::sort(out.begin() + static_cast<std::ptrdiff_t>(at), out.end());
-            count[i] = static_cast<std::int32_t>(out.size() - at);
-        }
-    }
-
-  private:
-    double distance2(std::size_t i, std::size_t j) const {
-        double dx = x_[i] - x_[j], dy = y_[i] - y_[j];
-        dx -= lx_ * std::nearbyint(dx * invLx_);
-        dy -= ly_ * std::nearbyint(dy * invLy_);
-        return dx * dx + dy * dy;
-    }
-
-    // The 3x3 cells around i's. Every candidate is stored and the cursor advances by the
-    // test, without a branch: about one candidate in four passes, at random, which a
-    // branch mispredicted.
-    void appendFromCells(std::size_t i, AlignedBuffer<std::int32_t>& out) const {
-        const CellGrid& g = *grid_;
-        const int c = g.cellOf(i), cx = c % g.nx(), cy = c / g.nx();
-        int cells[9];
-        std::size_t room = 0;
-        for (int oy = -1, q = 0; oy <= 1; ++oy)
-            for (int ox = -1; ox <= 1; ++ox, ++q) {
-                cells[q] = wrapped(cy + oy, g.ny()) * g.nx() + wrapped(cx + ox, g.nx());
-                room += static_cast<std::size_t>(g.start(cells[q] + 1) - g.start(cells[q]));
-            }
-        std::size_t k = out.size();
-        out.resize(k + room);
-        const std::int32_t* members = g.members().data();
-        for (const int nc : cells)
-            for (std::int32_t m = g.start(nc); m < g.start(nc + 1); ++m) {
-                const std::int32_t j = members[m];
-                const auto ju = static_cast<std::size_t>(j);
-                const double cut = r_[i] + r_[ju] + skin_;
-                out[k] = j;
-                k += static_cast<std::size_t>((ju > i) & (distance2(i, ju) < cut * cut));
-            }
-        out.resize(k);
-    }
-
-    void appendFromAll(std::size_t i, AlignedBuffer<std::int32_t>& out) const {
-        for (std::size_t j = i + 1; j < n_; ++j) {
-            const double cut = r_[i] + r_[j] + skin_;
-            if (distance2(i, j) < cut * cut) out.push_back(static_cast<std::int32_t>(j));
-        }
-    }
-
-    const double *x_, *y_, *r_;
-    std::size_t n_;
-    double lx_, ly_, invLx_, invLy_, skin_;
-    const CellGrid* grid_;
-};
 
 }  // namespace
 
@@ -124,7 +40,7 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     // One search: the rows are split evenly over the threads, each appends its rows'
     // partners to its own buffer, and the buffers are copied in row order into the list.
     // A row's partners depend on the row only: the same list for any thread count.
-    const PartnerSearch search(p, box, skin, usedCells_ ? &grid_ : nullptr);
+    const PartnerSearch search(p, box, skin, usedCells_ ? &grid_ : nullptr, threads);
     AlignedBuffer<std::int32_t> newRowStart(n + 1);  // counts, then their prefix sum
     AlignedBuffer<std::int32_t> newJ;
     newRowStart[0] = 0;

@@ -28,6 +28,7 @@
 
 #include "bench/BenchCommon.hpp"
 #include "core/EffectSelection.hpp"
+#include "kernels/PairForceSimdFloat.hpp"
 
 namespace grains::bench {
 namespace {
@@ -195,9 +196,11 @@ const bool registered = [] {
         fl.expectBits = kGlobalDrag;
         add("scene/frictional", fr);
         add("scene/frictionless", fl);
-        Variant single = fr;
-        single.precision = KernelPrecision::Float;
-        add("scene/frictional_float", single);
+        if (GRAINS_FLOAT_KERNEL) {
+            Variant single = fr;
+            single.precision = KernelPrecision::Float;
+            add("scene/frictional_float", single);
+        }
     }
     return true;
 }();

@@ -32,6 +32,12 @@ PairKernelFn simdPairKernel(std::uint32_t bits) {
 }
 
 PairKernelFn simdFloatPairKernel(std::uint32_t bits) {
+#if !GRAINS_FLOAT_KERNEL
+    (void)bits;
+    throw std::invalid_argument(
+        "float precision needs a build with AVX or wider SIMD; this one has 2-lane double "
+        "batches (rebuild with GRAINS_NATIVE=ON on an AVX machine, or use precision = \"double\")");
+#else
     switch (bits) {
 #define GRAINS_CASE(b) \
     case b:            \
@@ -43,6 +49,7 @@ PairKernelFn simdFloatPairKernel(std::uint32_t bits) {
                                         describe(EffectSet{bits}) +
                                         " (float covers the seed conventions only)");
     }
+#endif
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // gathers are the same, the contact law runs on a float batch of W lanes (half the
 // register width), and results are widened back to double for storage and the sums.
 #include "kernels/PairForceSimdFloat.hpp"
+#if GRAINS_FLOAT_KERNEL
 
 #include <immintrin.h>
 
@@ -218,3 +219,5 @@ GRAINS_EFFECT_SETS_SEED(GRAINS_INSTANTIATE)
 #undef GRAINS_INSTANTIATE
 
 }  // namespace grains
+
+#endif  // GRAINS_FLOAT_KERNEL

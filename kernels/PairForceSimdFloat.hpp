@@ -21,9 +21,19 @@ void pairForcesSimdFloat(const ContactParams& cp, const PairInputs& in, const Pa
                          std::size_t begin, std::size_t end, bool updateHistory,
                          PairBlockSums& sums);
 
+// The float kernel runs the contact law on a float batch as wide as the double batch:
+// where a double batch holds two lanes (SSE2, as with GRAINS_NATIVE=OFF) there is no such
+// batch, and no float kernel in the build.
+#if defined(__AVX__)
+#define GRAINS_FLOAT_KERNEL 1
+#else
+#define GRAINS_FLOAT_KERNEL 0
+#endif
+
 // True when the float kernel exists for this effect set.
 constexpr bool hasFloatKernel(std::uint32_t bits) {
-    return isCanonical(bits) && (bits & (kTotalCoulomb | kProjectedHistory)) == 0;
+    return GRAINS_FLOAT_KERNEL && isCanonical(bits) &&
+           (bits & (kTotalCoulomb | kProjectedHistory)) == 0;
 }
 
 }  // namespace grains

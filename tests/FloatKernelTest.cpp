@@ -109,7 +109,11 @@ struct Result {
 };
 
 std::string setName(const ::testing::TestParamInfo<std::uint32_t>& info) {
-    std::string s = "b" + std::to_string(info.param) + "_" + describe(EffectSet{info.param});
+    // Appended piece by piece: GCC 12 warns (-Wrestrict, falsely) on "b" + std::string.
+    std::string s = "b";
+    s += std::to_string(info.param);
+    s += '_';
+    s += describe(EffectSet{info.param});
     std::replace(s.begin(), s.end(), '+', '_');
     return s;
 }
@@ -117,6 +121,7 @@ std::string setName(const ::testing::TestParamInfo<std::uint32_t>& info) {
 class FloatKernel : public ::testing::TestWithParam<std::uint32_t> {};
 
 TEST_P(FloatKernel, AgreesWithTheDoubleReferenceToFloatRoundOff) {
+    if (!GRAINS_FLOAT_KERNEL) GTEST_SKIP() << "no float kernel in a build with 2-lane doubles";
     const EffectSet e{GetParam()};
     const FloatScene& s = scene();
     const KernelSet k = kernelsFor(e, true, KernelPrecision::Float);
@@ -169,6 +174,11 @@ TEST(FloatKernelDispatch, RefusesWhatItDoesNotCover) {
                  std::invalid_argument);
     EXPECT_THROW(kernelsFor(EffectSet{kFriction}, false, KernelPrecision::Float),
                  std::invalid_argument);
+    if (!GRAINS_FLOAT_KERNEL) {  // then float precision is refused whatever the effects
+        EXPECT_THROW(kernelsFor(EffectSet{kFriction}, true, KernelPrecision::Float),
+                     std::invalid_argument);
+        return;
+    }
     EXPECT_NE(kernelsFor(EffectSet{kFriction}, true, KernelPrecision::Float).pairForces,
               kernelsFor(EffectSet{kFriction}, true, KernelPrecision::Double).pairForces);
 }

@@ -40,31 +40,33 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     // One search: the rows are split evenly over the threads, each appends its rows'
     // partners to its own buffer, and the buffers are copied in row order into the list.
     // A row's partners depend on the row only: the same list for any thread count.
-    const PartnerSearch search(p, box, skin, usedCells_ ? &grid_ : nullptr, threads);
     AlignedBuffer<std::int32_t> newRowStart(n + 1);  // counts, then their prefix sum
     AlignedBuffer<std::int32_t> newJ;
     newRowStart[0] = 0;
+    {  // the search's copies of the particle fields are freed before the merge
+        const PartnerSearch search(p, box, skin, usedCells_ ? &grid_ : nullptr, threads);
 #pragma omp parallel num_threads(threads)
-    {
-        const auto team = static_cast<std::size_t>(omp_get_num_threads());
-        const auto t = static_cast<std::size_t>(omp_get_thread_num());
-        const std::size_t i0 = n * t / team, i1 = n * (t + 1) / team;
-        // On this thread's stack: a search resizes its buffer twice per row, and buffers
-        // side by side in one array shared their cache line, which two threads then
-        // passed back and forth (two threads searched each row 1.7x slower than one).
-        AlignedBuffer<std::int32_t> mine;
-        // Room for this share of the previous list's pairs and a margin (it grows if not).
-        mine.reserve(static_cast<std::size_t>(1.25 * static_cast<double>(pairJ.size()) *
-                                              static_cast<double>(i1 - i0) /
-                                              static_cast<double>(std::max<std::size_t>(1, n))));
-        search.rows(i0, i1, mine, newRowStart.data() + 1);
+        {
+            const auto team = static_cast<std::size_t>(omp_get_num_threads());
+            const auto t = static_cast<std::size_t>(omp_get_thread_num());
+            const std::size_t i0 = n * t / team, i1 = n * (t + 1) / team;
+            // On this thread's stack: a search resizes its buffer twice per row, and buffers
+            // side by side in one array shared their cache line, which two threads then
+            // passed back and forth (two threads searched each row 1.7x slower than one).
+            AlignedBuffer<std::int32_t> mine;
+            // Room for this share of the previous list's pairs and a margin (it grows if not).
+            mine.reserve(static_cast<std::size_t>(
+                1.25 * static_cast<double>(pairJ.size()) * static_cast<double>(i1 - i0) /
+                static_cast<double>(std::max<std::size_t>(1, n))));
+            search.rows(i0, i1, mine, newRowStart.data() + 1);
 #pragma omp barrier
 #pragma omp single
-        {
-            for (std::size_t i = 0; i < n; ++i) newRowStart[i + 1] += newRowStart[i];
-            newJ.resize(static_cast<std::size_t>(newRowStart[n]));
-        }  // the implied barrier
-        std::copy(mine.begin(), mine.end(), newJ.begin() + newRowStart[i0]);
+            {
+                for (std::size_t i = 0; i < n; ++i) newRowStart[i + 1] += newRowStart[i];
+                newJ.resize(static_cast<std::size_t>(newRowStart[n]));
+            }  // the implied barrier
+            std::copy(mine.begin(), mine.end(), newJ.begin() + newRowStart[i0]);
+        }
     }
     const std::size_t pairs = newJ.size();
 

@@ -132,6 +132,7 @@ void Engine::sizePairScratch() {
 }
 
 void Engine::releaseScratch() {
+    list_.releaseGatherTable();
     AlignedBuffer<double>().swap(pairFx_);
     AlignedBuffer<double>().swap(pairFy_);
     AlignedBuffer<double>().swap(pairTq_);
@@ -140,6 +141,10 @@ void Engine::releaseScratch() {
 
 void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead) {
     const std::size_t pairs = list_.pairCount();
+    if (list_.gatherStart.empty()) {  // after releaseScratch()
+        list_.buildGatherTable(p_.size(), settings_.threads);
+        planForcePass();
+    }
     if (pairFx_.size() != pairScratchSize()) sizePairScratch();  // after releaseScratch()
     const PairInputs in{list_.pairI.data(), list_.pairJ.data(), pairs,        p_.x.data(),
                         p_.y.data(),        p_.vx.data(),       p_.vy.data(), p_.omega.data(),

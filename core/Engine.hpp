@@ -67,9 +67,10 @@ class Engine {
     // The largest time step for which the stiffest contact stays stable (Verlet: 2/omega_max).
     double stableTimeStep() const;
 
-    // Frees the pair-force slots and the cell binnings, e.g. before the final state is
-    // copied out; the next force evaluation allocates them again, so nothing of the state
-    // is lost.
+    // Frees what the force pass derives from the list (the gather table, the pair-force
+    // slots) and the cell binnings, e.g. before the final state is copied out (then the
+    // peak of a run); the next force evaluation derives them again, so nothing of the
+    // state is lost.
     void releaseScratch();
 
   private:

@@ -30,8 +30,7 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     const std::size_t n = p.size();
     // The gather table is rebuilt below: free it first, so that the peak of a build (old
     // and new pairs with their history alive together) does not also hold it.
-    AlignedBuffer<std::int32_t>().swap(gatherSlots);
-    AlignedBuffer<std::int32_t>().swap(gatherStart);
+    releaseGatherTable();
     double rmax = 0.0;
 #pragma omp parallel for schedule(static) num_threads(threads) reduction(max : rmax)
     for (std::size_t i = 0; i < n; ++i) rmax = std::max(rmax, p.radius[i]);
@@ -255,6 +254,12 @@ void VerletList::buildGatherTable(std::size_t n, int threads) {
         });
         for (std::size_t k = own0; k < own1; k = (k / kPairBlock + 1) * kPairBlock) need(k);
     }
+}
+
+void VerletList::releaseGatherTable() {
+    AlignedBuffer<std::int32_t>().swap(gatherSlots);
+    AlignedBuffer<std::int32_t>().swap(gatherStart);
+    std::vector<std::vector<std::int32_t>>().swap(chunkBlocks);
 }
 
 void VerletList::placePairForces(std::span<const std::int32_t> blockSlots, std::size_t slots,

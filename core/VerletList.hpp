@@ -51,6 +51,9 @@ class VerletList {
 
     // Recomputes the gather table from rowStart and pairJ (after a build or a restore).
     void buildGatherTable(std::size_t n, int threads = 1);
+    // Frees the gather table and chunkBlocks (26 bytes per particle), until the next
+    // buildGatherTable.
+    void releaseGatherTable();
     // Points the gather table at a pair-force storage of `slots` slots of kPairBlock pairs
     // (ForcePassSchedule): pair k's entry becomes blockSlots[k / kPairBlock] kPairBlock +
     // k % kPairBlock, the padding slots kPairBlock (a zero there).

@@ -30,9 +30,11 @@ struct RunResult {
 // barostat's reductions and the box remap run threaded too.
 
 // stepsPerCall: the steps go to Engine::step in calls of this many (the last call takes
-// the rest); the grouping must not change the bits.
+// the rest); the grouping must not change the bits. releaseBetweenCalls: the engine's
+// scratch (gather table, pair-force slots) is freed between calls and derived again.
 RunResult run(std::uint32_t effects, int threads, std::int64_t sortEvery,
-              std::int64_t steps = kSteps, std::int64_t stepsPerCall = kSteps) {
+              std::int64_t steps = kSteps, std::int64_t stepsPerCall = kSteps,
+              bool releaseBetweenCalls = false) {
     auto scene = testing::randomScene(1600, 0.9, 42, 0.05, 0.1);
     auto s = testing::settingsFor(effects, 0.05);
     s.contact.gammaN = 0.1;
@@ -44,8 +46,10 @@ RunResult run(std::uint32_t effects, int threads, std::int64_t sortEvery,
     Engine engine(std::move(scene.particles), scene.box, s);
     engine.setAxisControl(0, AxisControl::stress(-0.01, 200.0, 1.0));  // slow: stays dense
     engine.setAxisControl(1, AxisControl::strainRate(-1e-4));
-    for (std::int64_t done = 0; done < steps; done += stepsPerCall)
+    for (std::int64_t done = 0; done < steps; done += stepsPerCall) {
         engine.step(std::min(stepsPerCall, steps - done));
+        if (releaseBetweenCalls && done + stepsPerCall < steps) engine.releaseScratch();
+    }
     return RunResult{engine.particles(), engine.list(), engine.observe(), engine.listBuilds()};
 }
 
@@ -165,6 +169,8 @@ TEST(Determinism, StepsPerCallDoNotChangeBits) {
                         single = run(e, 1, 50, 200, 1);
         expectIdentical(whole, sevens, what + ": 1 call vs calls of 7");
         expectIdentical(whole, single, what + ": 1 call vs 200 calls");
+        expectIdentical(whole, run(e, 2, 50, 200, 7, true),
+                        what + ": 1 call vs calls of 7 on 2 threads, scratch freed between");
     }
 }
 

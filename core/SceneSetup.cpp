@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <string>
 
 #include "core/EffectSelection.hpp"
 #include "core/Error.hpp"
@@ -30,10 +34,24 @@ InitialState importLammpsData(const LammpsData& data, double density, double ine
     return s;
 }
 
+namespace {
+
+// A data file as a scene's disks: LAMMPS allows one without atoms, a scene does not.
+LammpsData readSceneData(const std::string& path) {
+    LammpsData data = readLammpsData(path);
+    if (data.atoms.empty())
+        throw InputError(path +
+                         ": the data file has no atoms; [system] lammps_data needs a "
+                         "file with the disks of the scene");
+    return data;
+}
+
+}  // namespace
+
 InitialState makeInitialState(const SceneConfig& scene, std::uint64_t sampleSeed) {
     const SystemConfig& sys = scene.system;
     if (!sys.lammpsData.empty())
-        return importLammpsData(readLammpsData(sys.lammpsData), sys.density, sys.inertiaFactor);
+        return importLammpsData(readSceneData(sys.lammpsData), sys.density, sys.inertiaFactor);
     InitialState s;
     RandomPacking spec;
     spec.n = sys.n;
@@ -46,13 +64,39 @@ InitialState makeInitialState(const SceneConfig& scene, std::uint64_t sampleSeed
     return s;
 }
 
+namespace {
+
+// The smallest radius of a data file's disks, parsed once per file and its size and
+// modification time: the banner, the check of every swept point and `explain` each ask
+// for the stability bound, and a 1.6 M-disk file takes ~2 s and ~450 MB to parse.
+double smallestRadiusOf(const std::string& path) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const auto size = fs::file_size(path, ec);
+    const auto stamp = ec ? fs::file_time_type{} : fs::last_write_time(path, ec);
+    const std::string key = path + '\n' + std::to_string(size) + '\n' +
+                            std::to_string(stamp.time_since_epoch().count());
+    static std::mutex mutex;
+    static std::map<std::string, double> known;
+    {
+        const std::lock_guard<std::mutex> lock(mutex);
+        if (!ec && known.count(key)) return known.at(key);
+    }
+    const LammpsData data = readSceneData(path);  // throws on a bad file, caches nothing
+    double rmin = 0.5 * data.atoms.front().diameter;
+    for (const auto& a : data.atoms) rmin = std::min(rmin, 0.5 * a.diameter);
+    if (!ec) {
+        const std::lock_guard<std::mutex> lock(mutex);
+        known[key] = rmin;
+    }
+    return rmin;
+}
+
+}  // namespace
+
 double stableTimeStep(const SceneConfig& scene) {
     double rmin = 0.5;
-    if (!scene.system.lammpsData.empty()) {
-        const LammpsData data = readLammpsData(scene.system.lammpsData);
-        rmin = 0.5 * data.atoms.front().diameter;
-        for (const auto& a : data.atoms) rmin = std::min(rmin, 0.5 * a.diameter);
-    }
+    if (!scene.system.lammpsData.empty()) rmin = smallestRadiusOf(scene.system.lammpsData);
     const double mmin = scene.system.density * M_PI * rmin * rmin;
     const ContactConfig& c = scene.contact;
     const double rotating = 1.0 + 1.0 / scene.system.inertiaFactor;

@@ -88,6 +88,11 @@ INSTANTIATE_TEST_SUITE_P(
             "LAMMPS data file\n\n2 atoms\n1 atom types\n\n0 12 xlo xhi\n0 12 ylo yhi\n-0.5 "
             "0.5 zlo zhi\n\nAtoms # sphere\n\n1 1 1 1.27 nan 2 0 0 0 0\n2 1 1 1.27 6 6 0 0 0 0\n",
             "in.data"},
+        BadCase{"dataFileWithoutAtoms", "run in.toml --out r.h5",
+                "[system]\nlammps_data = \"in.data\"\n",
+                "LAMMPS data file\n\n0 atoms\n1 atom types\n\n0 12 xlo xhi\n0 12 ylo yhi\n-0.5 "
+                "0.5 zlo zhi\n",
+                "the data file has no atoms"},
         BadCase{"nonAsciiBareKey", "run in.toml --out r.h5", "[contact]\nmu = 0.3 \xc2\xb5\n",
                 nullptr, "in.toml:2:10: non-ASCII character"},
         BadCase{"unknownFlag", "run --bogus", nullptr, nullptr, "--bogus"},

@@ -4,7 +4,9 @@
 // count checked) or is refused/stopped with a message that names the problem.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -12,6 +14,7 @@
 #include "core/Rng.hpp"
 #include "core/SceneSetup.hpp"
 #include "core/config/SceneParser.hpp"
+#include "core/io/LammpsData.hpp"
 #include "protocols/SampleRunner.hpp"
 #include "tests/EngineFixtures.hpp"
 
@@ -323,6 +326,37 @@ TEST(HardCases, DampingBeyondTheExplicitLimitIsRefusedBeforeTheRun) {
     // A heavily damped free particle: v' = -rate v is stable for dt < 2/rate.
     plain.drag.rate = 1e4;
     EXPECT_NEAR(stableTimeStep(plain), 2.0 / 1e4, 1e-7);
+}
+
+// The bound of a data-file scene follows its smallest disk, and follows the file when it
+// changes (the smallest radius is parsed once per file, size and modification time).
+TEST(HardCases, StabilityBoundFollowsTheDataFileItReads) {
+    const std::string path = ::testing::TempDir() + "grains_bound.data";
+    auto writeDisks = [&](double smallDiameter) {
+        LammpsData data;
+        data.xhi = data.yhi = 12.0;
+        data.numTypes = 2;
+        for (int k = 0; k < 2; ++k) {
+            LammpsAtom a;
+            a.id = k + 1;
+            a.type = k + 1;
+            a.diameter = k == 0 ? smallDiameter : 1.4;
+            a.density = 1.0;
+            a.x = a.y = 3.0 + 5.0 * k;
+            data.atoms.push_back(a);
+        }
+        writeLammpsData(path, data);
+    };
+    writeDisks(1.0);
+    SceneConfig scene = parseSceneText("[drag]\nrate = 0\n", "bound.toml");
+    scene.system.lammpsData = path;
+    const double coarse = stableTimeStep(scene);
+    EXPECT_EQ(stableTimeStep(scene), coarse);  // asked again: the same
+    writeDisks(0.5);                           // the same size of file: the modification time tells
+    std::filesystem::last_write_time(
+        path, std::filesystem::last_write_time(path) + std::chrono::seconds(2));
+    EXPECT_NEAR(stableTimeStep(scene), 0.5 * coarse, 1e-12 * coarse);  // omega ~ 1/R_min
+    std::filesystem::remove(path);
 }
 
 // --- A million steps. -----------------------------------------------------------------

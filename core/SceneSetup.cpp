@@ -46,26 +46,6 @@ LammpsData readSceneData(const std::string& path) {
     return data;
 }
 
-}  // namespace
-
-InitialState makeInitialState(const SceneConfig& scene, std::uint64_t sampleSeed) {
-    const SystemConfig& sys = scene.system;
-    if (!sys.lammpsData.empty())
-        return importLammpsData(readSceneData(sys.lammpsData), sys.density, sys.inertiaFactor);
-    InitialState s;
-    RandomPacking spec;
-    spec.n = sys.n;
-    spec.sizeRatio = sys.sizeRatio;
-    spec.bigFraction = sys.bigFraction;
-    spec.packingFraction = sys.packingFraction;
-    spec.seed = sampleSeed;
-    s.box = generateRandomPacking(spec, s.particles);
-    s.particles.setMassesFromRadii(sys.density, sys.inertiaFactor);
-    return s;
-}
-
-namespace {
-
 // The smallest radius of a data file's disks, parsed once per file and its size and
 // modification time: the banner, the check of every swept point and `explain` each ask
 // for the stability bound, and a 1.6 M-disk file takes ~2 s and ~450 MB to parse.
@@ -93,6 +73,22 @@ double smallestRadiusOf(const std::string& path) {
 }
 
 }  // namespace
+
+InitialState makeInitialState(const SceneConfig& scene, std::uint64_t sampleSeed) {
+    const SystemConfig& sys = scene.system;
+    if (!sys.lammpsData.empty())
+        return importLammpsData(readSceneData(sys.lammpsData), sys.density, sys.inertiaFactor);
+    InitialState s;
+    RandomPacking spec;
+    spec.n = sys.n;
+    spec.sizeRatio = sys.sizeRatio;
+    spec.bigFraction = sys.bigFraction;
+    spec.packingFraction = sys.packingFraction;
+    spec.seed = sampleSeed;
+    s.box = generateRandomPacking(spec, s.particles);
+    s.particles.setMassesFromRadii(sys.density, sys.inertiaFactor);
+    return s;
+}
 
 double stableTimeStep(const SceneConfig& scene) {
     double rmin = 0.5;

@@ -133,6 +133,7 @@ void Engine::sizePairScratch() {
 
 void Engine::releaseScratch() {
     list_.releaseGatherTable();
+    list_.releaseSpare();
     AlignedBuffer<double>().swap(pairFx_);
     AlignedBuffer<double>().swap(pairFy_);
     AlignedBuffer<double>().swap(pairTq_);

@@ -68,9 +68,9 @@ class Engine {
     double stableTimeStep() const;
 
     // Frees what the force pass derives from the list (the gather table, the pair-force
-    // slots) and the cell binnings, e.g. before the final state is copied out (then the
-    // peak of a run); the next force evaluation derives them again, so nothing of the
-    // state is lost.
+    // slots), the list's storage kept for its next build and the cell binnings, e.g.
+    // before the final state is copied out (then the peak of a run); the next force
+    // evaluation derives them again, so nothing of the state is lost.
     void releaseScratch();
 
   private:

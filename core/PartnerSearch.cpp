@@ -19,7 +19,7 @@ inline int wrapped(int c, int n) {
 }  // namespace
 
 PartnerSearch::PartnerSearch(const ParticleStore& p, const Box& box, double skin,
-                             const CellGrid* grid, int threads)
+                             const CellGrid* grid, int threads, AlignedBuffer<double>& storage)
     : x_(p.x.data()),
       y_(p.y.data()),
       r_(p.radius.data()),
@@ -35,16 +35,18 @@ PartnerSearch::PartnerSearch(const ParticleStore& p, const Box& box, double skin
       grid_(grid) {
     if (!grid_) return;
     const std::int32_t* members = grid_->members().data();
-    memberX_.resize(n_);
-    memberY_.resize(n_);
-    memberR_.resize(n_);
+    storage.clear();  // nothing to keep: a storage that must grow copies nothing
+    storage.resize(3 * n_);
+    double* const xs = storage.data();
+    double *const ys = xs + n_, *const rs = ys + n_;
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (std::size_t m = 0; m < n_; ++m) {
         const auto j = static_cast<std::size_t>(members[m]);
-        memberX_[m] = x_[j];
-        memberY_[m] = y_[j];
-        memberR_[m] = r_[j];
+        xs[m] = x_[j];
+        ys[m] = y_[j];
+        rs[m] = r_[j];
     }
+    memberX_ = xs, memberY_ = ys, memberR_ = rs;
 }
 
 void PartnerSearch::rows(std::size_t i0, std::size_t i1, AlignedBuffer<std::int32_t>& out,
@@ -125,9 +127,9 @@ std::size_t PartnerSearch::scanMembers(std::size_t i, std::int32_t m0, std::int3
         const std::int32_t left = m1 - m;
         const auto valid = static_cast<__mmask8>(left >= 8 ? 0xFF : (1u << left) - 1u);
         const __m256i j = _mm256_maskz_loadu_epi32(valid, members + m);
-        const __m512d xj = _mm512_maskz_loadu_pd(valid, memberX_.data() + m);
-        const __m512d yj = _mm512_maskz_loadu_pd(valid, memberY_.data() + m);
-        const __m512d rj = _mm512_maskz_loadu_pd(valid, memberR_.data() + m);
+        const __m512d xj = _mm512_maskz_loadu_pd(valid, memberX_ + m);
+        const __m512d yj = _mm512_maskz_loadu_pd(valid, memberY_ + m);
+        const __m512d rj = _mm512_maskz_loadu_pd(valid, memberR_ + m);
         __m512d dx = _mm512_sub_pd(xi, xj), dy = _mm512_sub_pd(yi, yj);
         dx = _mm512_fmadd_pd(
             lx, _mm512_maskz_roundscale_pd(0xFF, _mm512_mul_pd(dx, invLx), kNearest), dx);

@@ -15,9 +15,11 @@ namespace grains {
 class PartnerSearch {
   public:
     // positions must be wrapped into the box; `grid` (null: all pairs) binned from them.
-    // With a grid, copies the positions and radii in member order on `threads` threads.
+    // With a grid, copies the positions and radii in member order on `threads` threads,
+    // into `storage` (its contents are lost; grown to 3 N doubles), which must outlive
+    // the search: the list lends it the storage of its next history (VerletList).
     PartnerSearch(const ParticleStore& p, const Box& box, double skin, const CellGrid* grid,
-                  int threads);
+                  int threads, AlignedBuffer<double>& storage);
 
     // Appends the partners of rows [i0, i1) to `out`, each row ascending, and writes
     // row i's count to count[i].
@@ -35,9 +37,9 @@ class PartnerSearch {
 
     const double *x_, *y_, *r_;
     // The grid members' positions and radii in member order: the three cells of a
-    // stencil row are one contiguous run of them (24 bytes per particle while a build
-    // searches; a gather per field cost half the search).
-    AlignedBuffer<double> memberX_, memberY_, memberR_;
+    // stencil row are one contiguous run of them (a gather per field cost half the
+    // search).
+    const double *memberX_ = nullptr, *memberY_ = nullptr, *memberR_ = nullptr;
     std::size_t n_;
     double lx_, ly_, invLx_, invLy_, skin_;
     const CellGrid* grid_;

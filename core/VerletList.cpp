@@ -42,8 +42,9 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     AlignedBuffer<std::int32_t> newRowStart(n + 1);  // counts, then their prefix sum
     AlignedBuffer<std::int32_t> newJ;
     newRowStart[0] = 0;
-    {  // the search's copies of the particle fields are freed before the merge
-        const PartnerSearch search(p, box, skin, usedCells_ ? &grid_ : nullptr, threads);
+    {  // the search copies particle fields into the spare storage, which the merge takes
+        const PartnerSearch search(p, box, skin, usedCells_ ? &grid_ : nullptr, threads,
+                                   spare_.history[0]);
 #pragma omp parallel num_threads(threads)
         {
             const auto team = static_cast<std::size_t>(omp_get_num_threads());
@@ -81,6 +82,10 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
         AlignedBuffer<std::int32_t>().swap(newRowStart);  // now the old row starts
         pairJ.swap(newJ);
         mergeHistory(oldI, oldJ, oldH0, oldH1, threads);
+        // The old history's storage is the next build's (without history the spare
+        // keeps the search's).
+        if (oldH0.capacity() > 0) spare_.history[0].swap(oldH0);
+        if (oldH1.capacity() > 0) spare_.history[1].swap(oldH1);
     }
     // The first members follow from the row starts; filled once the old list is freed.
     pairI.resize(pairs);
@@ -99,8 +104,18 @@ void VerletList::mergeHistory(const AlignedBuffer<std::int32_t>& oldI,
     // The new pairs are those of rowStart and pairJ (pairI is filled afterwards). Every
     // history entry is written below: the carried value or 0.
     const std::size_t pairs = pairJ.size();
-    history0.resize(historyComponents_ >= 1 ? pairs : 0);
-    history1.resize(historyComponents_ >= 2 ? pairs : 0);
+    // Into the spare storage (the history before last; the search's copies are dead by
+    // now), grown with a margin, so that a list that grows does not fault its whole
+    // history in again; only the pages written are resident.
+    auto place = [&](AlignedBuffer<double>& h, AlignedBuffer<double>& spare, bool used) {
+        if (!used) return;  // the spare stays for the next search
+        h.swap(spare);
+        h.clear();
+        if (h.capacity() < pairs) h.reserve(pairs + pairs / 8);
+        h.resize(pairs);
+    };
+    place(history0, spare_.history[0], historyComponents_ >= 1);
+    place(history1, spare_.history[1], historyComponents_ >= 2);
     if (historyComponents_ == 0) return;
     const bool carry0 = !oldH0.empty(), carry1 = historyComponents_ >= 2 && !oldH1.empty();
     const std::size_t n = rowStart.size() - 1, oldPairs = oldI.size();
@@ -260,6 +275,10 @@ void VerletList::releaseGatherTable() {
     AlignedBuffer<std::int32_t>().swap(gatherSlots);
     AlignedBuffer<std::int32_t>().swap(gatherStart);
     std::vector<std::vector<std::int32_t>>().swap(chunkBlocks);
+}
+
+void VerletList::releaseSpare() {
+    for (auto& h : spare_.history) AlignedBuffer<double>().swap(h);
 }
 
 void VerletList::placePairForces(std::span<const std::int32_t> blockSlots, std::size_t slots,

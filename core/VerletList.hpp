@@ -9,6 +9,7 @@
 // bitwise the same result for any thread count. The force pass hands out fixed chunks of
 // consecutive particles (forceChunkSize(), a function of N only) and sums the kinetic
 // stress per chunk.
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -54,6 +55,8 @@ class VerletList {
     // Frees the gather table and chunkBlocks (26 bytes per particle), until the next
     // buildGatherTable.
     void releaseGatherTable();
+    // Frees the storage kept for the next build (the history before last).
+    void releaseSpare();
     // Points the gather table at a pair-force storage of `slots` slots of kPairBlock pairs
     // (ForcePassSchedule): pair k's entry becomes blockSlots[k / kPairBlock] kPairBlock +
     // k % kPairBlock, the padding slots kPairBlock (a zero there).
@@ -87,7 +90,20 @@ class VerletList {
                       const AlignedBuffer<std::int32_t>& oldJ, const AlignedBuffer<double>& oldH0,
                       const AlignedBuffer<double>& oldH1, int threads);
 
+    // The storage of the history before last: the next build's search copies particle
+    // fields into it and its merge writes the new history there, so that a rebuild does
+    // not fault fresh pages in for either. A copy of the list starts without it.
+    struct SpareStorage {
+        std::array<AlignedBuffer<double>, 2> history;
+        SpareStorage() = default;
+        SpareStorage(const SpareStorage&) {}
+        SpareStorage& operator=(const SpareStorage&) { return *this; }
+        SpareStorage(SpareStorage&&) = default;
+        SpareStorage& operator=(SpareStorage&&) = default;
+    };
+
     CellGrid grid_;
+    SpareStorage spare_;
     int historyComponents_ = 0;
     std::int64_t builds_ = 0;
     bool usedCells_ = false;

@@ -119,12 +119,8 @@ void Engine::planForcePass() {
     sizePairScratch();
 }
 
-std::size_t Engine::pairScratchSize() const {
-    return schedule_.slotCount() * kPairBlock + 1;
-}
-
 void Engine::sizePairScratch() {
-    const std::size_t size = pairScratchSize();
+    const std::size_t size = schedule_.slotCount() * kPairBlock + 1;
     for (auto* a : {&pairFx_, &pairFy_, &pairTq_}) {
         a->resize(size);
         (*a)[size - 1] = 0.0;
@@ -142,11 +138,10 @@ void Engine::releaseScratch() {
 
 void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead) {
     const std::size_t pairs = list_.pairCount();
-    if (list_.gatherStart.empty()) {  // after releaseScratch()
+    if (list_.gatherStart.empty()) {  // after releaseScratch(): derive what it freed
         list_.buildGatherTable(p_.size(), settings_.threads);
         planForcePass();
     }
-    if (pairFx_.size() != pairScratchSize()) sizePairScratch();  // after releaseScratch()
     const PairInputs in{list_.pairI.data(), list_.pairJ.data(), pairs,        p_.x.data(),
                         p_.y.data(),        p_.vx.data(),       p_.vy.data(), p_.omega.data(),
                         p_.radius.data(),   p_.mass.data(),     box_.lx,      box_.ly,

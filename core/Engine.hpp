@@ -93,7 +93,6 @@ class Engine {
     // padding points at.
     AlignedBuffer<double> pairFx_, pairFy_, pairTq_;
     void planForcePass();  // after every list build or restore
-    std::size_t pairScratchSize() const;
     void sizePairScratch();
     std::vector<PairBlockSums> blockSums_;
     ForcePassSchedule schedule_;

@@ -12,34 +12,10 @@
 
 namespace grains {
 
-ForcePassSchedule::ForcePassSchedule(const ForcePassSchedule& other) {
-    *this = other;
-}
-
-ForcePassSchedule& ForcePassSchedule::operator=(const ForcePassSchedule& other) {
-    if (this == &other) return *this;
-    shares_ = other.shares_;
-    begin_ = other.begin_;
-    order_ = other.order_;
-    chunks_ = other.chunks_;
-    foreign_ = other.foreign_;
-    exported_ = other.exported_;
-    slot_ = other.slot_;
-    slotCount_ = other.slotCount_;
-    waiting_ = other.waiting_;
-    pass_ = other.pass_;
-    doneSize_ = other.doneSize_;  // fresh entries hold pass 0, never a current pass
-    done_ = std::make_unique<std::atomic<std::int64_t>[]>(doneSize_);
-    return *this;
-}
-
 void ForcePassSchedule::plan(const std::vector<std::vector<std::int32_t>>& chunkBlocks,
                              std::size_t blocks, std::size_t shares) {
     shares_ = std::max<std::size_t>(1, shares);
-    if (doneSize_ < blocks) {
-        done_ = std::make_unique<std::atomic<std::int64_t>[]>(blocks);
-        doneSize_ = blocks;
-    }
+    if (done_.size < blocks) done_ = PassMarks(blocks);
     order_.resize(shares_);
     chunks_.resize(shares_);
     waiting_.resize(shares_);

@@ -22,9 +22,7 @@ namespace grains {
 
 class ForcePassSchedule {
   public:
-    ForcePassSchedule() = default;
-    ForcePassSchedule(const ForcePassSchedule& other);  // the plan; fresh pass marks
-    ForcePassSchedule& operator=(const ForcePassSchedule& other);
+    // A copy has the plan and fresh pass marks (an Engine stays copyable).
 
     // chunkBlocks[c]: the blocks chunk c reads, ascending (VerletList::chunkBlocks), of
     // `blocks` in all, split into `shares`. Once per list.
@@ -64,9 +62,24 @@ class ForcePassSchedule {
     std::vector<std::int32_t> slot_;                  // per block: its storage slot
     std::size_t slotCount_ = 0;
     std::vector<std::vector<std::int32_t>> waiting_;  // per share: ready but for others
-    // Per block, the pass that last computed it (release store, acquire load).
-    std::unique_ptr<std::atomic<std::int64_t>[]> done_;
-    std::size_t doneSize_ = 0;
+    // Per block, the pass that last computed it (release store, acquire load). Atomics do
+    // not copy: a copy gets as many fresh ones, holding pass 0, never a current pass.
+    struct PassMarks {
+        std::unique_ptr<std::atomic<std::int64_t>[]> entries;
+        std::size_t size = 0;
+        PassMarks() = default;
+        explicit PassMarks(std::size_t n)
+            : entries(std::make_unique<std::atomic<std::int64_t>[]>(n)), size(n) {}
+        PassMarks(const PassMarks& other) : PassMarks(other.size) {}
+        PassMarks& operator=(const PassMarks& other) {
+            if (this != &other) *this = PassMarks(other.size);
+            return *this;
+        }
+        PassMarks(PassMarks&&) = default;
+        PassMarks& operator=(PassMarks&&) = default;
+        std::atomic<std::int64_t>& operator[](std::size_t b) const { return entries[b]; }
+    };
+    PassMarks done_;
     std::int64_t pass_ = 0;
 };
 

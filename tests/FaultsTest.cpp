@@ -236,7 +236,9 @@ TEST_F(FaultsKill, RandomMomentsThenResumeGiveTheUninterruptedFile) {
         }
     }
     EXPECT_GE(kills, 3);
-    if (!fs::exists(dir_ / "killed.h5")) {
+    // A kill between the result's commit and the removal of the parts leaves both: the
+    // result is complete and --resume (which assembles it again) clears the parts.
+    if (!fs::exists(dir_ / "killed.h5") || fs::exists(dir_ / "killed.h5.parts")) {
         const std::string flags = fs::exists(dir_ / "killed.h5.parts") ? " --resume" : "";
         ASSERT_EQ(grains("run scene.toml --samples 4 --threads 2 --out killed.h5" + flags), 0)
             << log();

@@ -56,10 +56,16 @@ std::string manifestText(const std::string& sceneText, const RunOptions& o) {
            sceneText;
 }
 
+// Where a finished run's parts go to be removed; what a kill leaves there is debris.
+fs::path removedParts(const RunOptions& o) {
+    return o.out + ".parts.removed";
+}
+
 // Checks that the output and parts directory allow this run (new, --force or --resume) and
 // creates the parts directory with its manifest for a new run.
 void prepareParts(const RunOptions& o, const fs::path& out, const fs::path& parts,
                   const std::string& manifest) {
+    fs::remove_all(removedParts(o));
     if (o.resume) {
         if (!fs::exists(parts / "manifest.txt")) {
             if (fs::exists(out)) throw InputError(o.out + ": already complete, nothing to resume");
@@ -241,7 +247,10 @@ RunSummary runEnsemble(const SceneConfig& sceneIn, const RunOptions& o,
     if (group.rank() == 0) {
         try {
             assembleResultFile(o.out, prov, finished);
-            fs::remove_all(parts);
+            // One rename takes the parts away whole: a kill inside remove_all would leave
+            // some parts without their manifest, which no --resume could continue.
+            fs::rename(parts, removedParts(o));
+            fs::remove_all(removedParts(o));
         } catch (const std::exception& e) {
             assemblyError = e.what();
         }

@@ -181,6 +181,16 @@ TEST_F(FaultsKill, FullDiskStopsWithAClearErrorAndKeepsEarlierData) {
               "");
 }
 
+TEST_F(FaultsCli, PartsCaughtWhileBeingRemovedAreDebrisTheNextRunClears) {
+    // kill -9 inside the removal of a finished run's parts leaves them under this name.
+    fs::create_directories(dir_ / "r.h5.parts.removed");
+    write("r.h5.parts.removed/sample_0.h5", "partly removed");
+    write("tiny.toml", "[system]\nn = 40\n[[protocol]]\nkind = \"relax\"\nsteps = 200\n");
+    EXPECT_EQ(grains("run tiny.toml --out r.h5 --samples 2 --threads 1"), 0) << log();
+    EXPECT_TRUE(fs::exists(dir_ / "r.h5"));
+    EXPECT_EQ(debris({"scene.toml", "tiny.toml", "r.h5"}), "") << "debris left";
+}
+
 TEST_F(FaultsCli, PartsFolderWithoutManifestIsDebrisNotARun) {
     // kill -9 between creating OUT.h5.parts and writing its manifest leaves this behind.
     fs::create_directories(dir_ / "r.h5.parts");

@@ -5,6 +5,7 @@
 #include <sys/mman.h>
 
 #include <cstddef>
+#include <cstdint>
 #include <new>
 #include <type_traits>
 #include <utility>
@@ -23,6 +24,34 @@ inline constexpr std::size_t kHugePage = std::size_t{2} << 20;
 
 inline std::align_val_t alignmentFor(std::size_t bytes) {
     return std::align_val_t{bytes >= kHugePage ? kHugePage : kCacheLine};
+}
+
+// Makes the whole pages of [p, p + bytes) resident and writable in one system call
+// (MADV_POPULATE_WRITE, Linux 5.14), for memory about to be written in full: a list
+// rebuild's fresh arrays, where each 4 KiB page's first touch otherwise traps on its own
+// (~4 us a fault on this machine's hypervisor; 88,000 of them in 200 steps of the relax
+// scene at 409,600 disks). Contents are kept. Nothing below 1 MiB (the heap, mostly
+// resident already); false where nothing was done (small, or a kernel without the call:
+// the writes then fault the pages in as before).
+inline bool prefaultBytesForWrite(const void* p, std::size_t bytes) {
+#if defined(__linux__)
+    constexpr int kPopulateWrite = 23;  // MADV_POPULATE_WRITE, absent from older headers
+    constexpr std::uintptr_t kPage = 4096;
+    if (bytes < (std::size_t{1} << 20)) return false;
+    const auto first = (reinterpret_cast<std::uintptr_t>(p) + kPage - 1) & ~(kPage - 1);
+    const auto last = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kPage - 1);
+    return last > first &&
+           madvise(reinterpret_cast<void*>(first), last - first, kPopulateWrite) == 0;
+#else
+    (void)p, (void)bytes;
+    return false;
+#endif
+}
+
+// The first `count` elements' storage of v (its capacity must hold them).
+template <class V>
+bool prefaultForWrite(const V& v, std::size_t count) {
+    return prefaultBytesForWrite(v.data(), count * sizeof(typename V::value_type));
 }
 
 template <class T>

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/AlignedVector.hpp"
+
 namespace grains {
 
 bool CellGrid::bin(const double* x, const double* y, std::size_t n, const Box& box,
@@ -11,6 +13,14 @@ bool CellGrid::bin(const double* x, const double* y, std::size_t n, const Box& b
     ny_ = static_cast<int>(std::floor(box.ly / minCellSize));
     if (nx_ < 3 || ny_ < 3) return false;
     const std::size_t cells = static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_);
+    // Released after each list build: its arrays are fresh memory every time.
+    auto fresh = [](std::vector<std::int32_t>& v, std::size_t size) {
+        v.reserve(size);
+        prefaultForWrite(v, size);
+    };
+    fresh(cellOfParticle_, n);
+    fresh(cellStart_, cells + 1);
+    fresh(members_, n);
     cellOfParticle_.resize(n);
     cellStart_.assign(cells + 1, 0);
     const double sx = nx_ / box.lx, sy = ny_ / box.ly;

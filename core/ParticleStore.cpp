@@ -5,10 +5,15 @@
 namespace grains {
 
 void ParticleStore::resize(std::size_t n) {
+    auto zeros = [n](auto& v) {  // its pages made resident at once, then written
+        v.reserve(n);
+        prefaultForWrite(v, n);
+        v.assign(n, 0);
+    };
     for (auto* v : {&x, &y, &vx, &vy, &omega, &fx, &fy, &torque, &radius, &mass, &invMass,
                     &invInertia, &xBuild, &yBuild})
-        v->assign(n, 0.0);
-    for (auto* v : {&imageX, &imageY, &type}) v->assign(n, 0);
+        zeros(*v);
+    for (auto* v : {&imageX, &imageY, &type}) zeros(*v);
     id.resize(n);
     for (std::size_t i = 0; i < n; ++i) id[i] = static_cast<std::int32_t>(i);
 }
@@ -25,7 +30,10 @@ void ParticleStore::setMassesFromRadii(double density, double inertiaFactor) {
 namespace {
 template <class V>
 void permuteArray(V& v, std::span<const std::int32_t> order) {
-    V out(v.size());
+    V out;
+    out.reserve(v.size());
+    prefaultForWrite(out, v.size());  // fresh memory at every re-sort
+    out.resize(v.size());
     for (std::size_t s = 0; s < order.size(); ++s) out[s] = v[static_cast<std::size_t>(order[s])];
     v.swap(out);
 }

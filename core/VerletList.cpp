@@ -40,6 +40,7 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     // partners to its own buffer, and the buffers are copied in row order into the list.
     // A row's partners depend on the row only: the same list for any thread count.
     AlignedBuffer<std::int32_t> newRowStart(n + 1);  // counts, then their prefix sum
+    prefaultForWrite(newRowStart, n + 1);
     AlignedBuffer<std::int32_t> newJ;
     newRowStart[0] = 0;
     {  // the search copies particle fields into the spare storage, which the merge takes
@@ -55,15 +56,18 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
             // passed back and forth (two threads searched each row 1.7x slower than one).
             AlignedBuffer<std::int32_t> mine;
             // Room for this share of the previous list's pairs and a margin (it grows if not).
-            mine.reserve(static_cast<std::size_t>(
-                1.25 * static_cast<double>(pairJ.size()) * static_cast<double>(i1 - i0) /
-                static_cast<double>(std::max<std::size_t>(1, n))));
+            const auto expected = static_cast<std::size_t>(
+                static_cast<double>(pairJ.size()) * static_cast<double>(i1 - i0) /
+                static_cast<double>(std::max<std::size_t>(1, n)));
+            mine.reserve(expected + expected / 4);
+            prefaultForWrite(mine, expected);
             search.rows(i0, i1, mine, newRowStart.data() + 1);
 #pragma omp barrier
 #pragma omp single
             {
                 for (std::size_t i = 0; i < n; ++i) newRowStart[i + 1] += newRowStart[i];
                 newJ.resize(static_cast<std::size_t>(newRowStart[n]));
+                prefaultForWrite(newJ, newJ.size());
             }  // the implied barrier
             std::copy(mine.begin(), mine.end(), newJ.begin() + newRowStart[i0]);
         }
@@ -89,6 +93,7 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     }
     // The first members follow from the row starts; filled once the old list is freed.
     pairI.resize(pairs);
+    prefaultForWrite(pairI, pairs);
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (std::size_t i = 0; i < n; ++i)
         std::fill(pairI.begin() + rowStart[i], pairI.begin() + rowStart[i + 1],
@@ -113,6 +118,7 @@ void VerletList::mergeHistory(const AlignedBuffer<std::int32_t>& oldI,
         h.clear();
         if (h.capacity() < pairs) h.reserve(pairs + pairs / 8);
         h.resize(pairs);
+        prefaultForWrite(h, pairs);
     };
     place(history0, spare_.history[0], historyComponents_ >= 1);
     place(history1, spare_.history[1], historyComponents_ >= 2);
@@ -221,6 +227,7 @@ void VerletList::buildGatherTable(std::size_t n, int threads) {
     };
     // Slots per particle, then per block (its busiest lane), then their prefix sum.
     AlignedBuffer<std::int32_t> cursor(n);  // every entry is written by its chunk first
+    prefaultForWrite(cursor, n);
     gatherStart.resize(blocks + 1);
     gatherStart[0] = 0;
 #pragma omp parallel for schedule(static) num_threads(threads)
@@ -237,6 +244,7 @@ void VerletList::buildGatherTable(std::size_t n, int threads) {
     }
     for (std::size_t b = 0; b < blocks; ++b) gatherStart[b + 1] += gatherStart[b];
     gatherSlots.resize(L * static_cast<std::size_t>(gatherStart[blocks]));
+    prefaultForWrite(gatherSlots, gatherSlots.size());
     chunkBlocks.resize(chunks);
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (std::size_t c = 0; c < chunks; ++c) {

@@ -76,9 +76,9 @@ add_dependencies(grains_engine grains_git_commit)
 target_include_directories(grains_engine PRIVATE ${CMAKE_BINARY_DIR}/generated)
 # GCC 12 reports the deliberately undefined registers of its own AVX-512 intrinsics
 # (_mm512_undefined_pd) as uninitialised once they are inlined into the SIMD kernels and
-# the force pass's gathers.
+# the force pass's gathers (and the list's placement of the gather table).
 set_source_files_properties(kernels/PairForceSimdSeed.cpp kernels/PairForceSimdLammps.cpp
-  PROPERTIES COMPILE_OPTIONS "-Wno-uninitialized;-Wno-maybe-uninitialized")
+  core/VerletList.cpp PROPERTIES COMPILE_OPTIONS "-Wno-uninitialized;-Wno-maybe-uninitialized")
 # The integrator writes its FMAs out so that its results do not depend on where the
 # compiler fuses a * b + c; GCC's C++ default (-ffp-contract=fast) would still re-fuse
 # them (fma(dt, v, x s) became fma(x, s, dt v)), and a step's bits then depended on

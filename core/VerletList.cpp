@@ -1,8 +1,10 @@
 #include "core/VerletList.hpp"
 
+#include <immintrin.h>
 #include <omp.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <numeric>
 #include <vector>
@@ -295,14 +297,42 @@ void VerletList::placePairForces(std::span<const std::int32_t> blockSlots, std::
     const auto padding = static_cast<std::int32_t>(slots * kPairBlock);
     constexpr auto kBlock = static_cast<std::int32_t>(kPairBlock);
     const std::size_t entries = gatherSlots.size();
+    auto place = [&](std::int32_t entry) {
+        const std::int32_t k = entry & gather_table::kPairIndex;
+        return k == pairs
+                   ? padding
+                   : (blockSlots[static_cast<std::size_t>(k / kBlock)] * kBlock + k % kBlock) |
+                         (entry & kSecondMember);
+    };
+#if defined(__AVX512F__)
+    // 16 entries at a time, the block slots gathered: the scalar loop was 4% of a perf
+    // record of the relax scene at 409,600 disks (a rebuild every ~1.5 steps), this 0.8%.
+    // Same entries.
+    static_assert(std::has_single_bit(kPairBlock));
+    constexpr unsigned kShift = std::countr_zero(kPairBlock);
+    constexpr std::size_t kV = 16;
+    const std::size_t whole = entries / kV * kV;
+    const __m512i pairsV = _mm512_set1_epi32(pairs), paddingV = _mm512_set1_epi32(padding);
+    const __m512i index = _mm512_set1_epi32(gather_table::kPairIndex);
+    const __m512i second = _mm512_set1_epi32(kSecondMember);
+    const __m512i within = _mm512_set1_epi32(kBlock - 1);
 #pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::size_t e = 0; e < entries; ++e) {
-        const std::int32_t entry = gatherSlots[e], k = entry & gather_table::kPairIndex;
-        gatherSlots[e] =
-            k == pairs ? padding
-                       : (blockSlots[static_cast<std::size_t>(k / kBlock)] * kBlock + k % kBlock) |
-                             (entry & kSecondMember);
+    for (std::size_t e = 0; e < whole; e += kV) {
+        const __m512i entry = _mm512_load_si512(gatherSlots.data() + e);
+        const __m512i k = _mm512_and_si512(entry, index);
+        const __mmask16 pair = _mm512_cmpneq_epi32_mask(k, pairsV);  // the padding reads none
+        const __m512i slot = _mm512_mask_i32gather_epi32(
+            _mm512_setzero_si512(), pair, _mm512_srli_epi32(k, kShift), blockSlots.data(), 4);
+        const __m512i placed = _mm512_or_si512(
+            _mm512_add_epi32(_mm512_slli_epi32(slot, kShift), _mm512_and_si512(k, within)),
+            _mm512_and_si512(entry, second));
+        _mm512_store_si512(gatherSlots.data() + e, _mm512_mask_blend_epi32(pair, paddingV, placed));
     }
+    for (std::size_t e = whole; e < entries; ++e) gatherSlots[e] = place(gatherSlots[e]);
+#else
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::size_t e = 0; e < entries; ++e) gatherSlots[e] = place(gatherSlots[e]);
+#endif
 }
 
 void VerletList::relabel(std::span<const std::int32_t> order) {

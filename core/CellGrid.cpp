@@ -14,7 +14,7 @@ bool CellGrid::bin(const double* x, const double* y, std::size_t n, const Box& b
     if (nx_ < 3 || ny_ < 3) return false;
     const std::size_t cells = static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_);
     // Released after each list build: its arrays are fresh memory every time.
-    auto fresh = [](std::vector<std::int32_t>& v, std::size_t size) {
+    auto fresh = [](auto& v, std::size_t size) {
         v.reserve(size);
         prefaultForWrite(v, size);
     };

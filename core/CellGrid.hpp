@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/AlignedVector.hpp"
 #include "core/Box.hpp"
 
 namespace grains {
@@ -20,18 +21,20 @@ class CellGrid {
     int cellOf(std::size_t i) const { return cellOfParticle_[i]; }
     // Particles of cell c are members()[start(c) .. start(c+1)).
     std::int32_t start(int c) const { return cellStart_[static_cast<std::size_t>(c)]; }
-    const std::vector<std::int32_t>& members() const { return members_; }
+    const AlignedBuffer<std::int32_t>& members() const { return members_; }
 
     // Frees the binning (8 bytes per particle) between uses; bin() allocates it again.
     void release() {
-        std::vector<std::int32_t>().swap(cellOfParticle_);
+        AlignedBuffer<std::int32_t>().swap(cellOfParticle_);
         std::vector<std::int32_t>().swap(cellStart_);
-        std::vector<std::int32_t>().swap(members_);
+        AlignedBuffer<std::int32_t>().swap(members_);
     }
 
   private:
     int nx_ = 0, ny_ = 0;
-    std::vector<std::int32_t> cellOfParticle_, cellStart_, members_;
+    // Written in full by bin(): no zero-fill first (AlignedBuffer).
+    AlignedBuffer<std::int32_t> cellOfParticle_, members_;
+    std::vector<std::int32_t> cellStart_;
 };
 
 }  // namespace grains

@@ -249,6 +249,7 @@ RunSummary runEnsemble(const SceneConfig& sceneIn, const RunOptions& o,
             assembleResultFile(o.out, prov, finished);
             // One rename takes the parts away whole: a kill inside remove_all would leave
             // some parts without their manifest, which no --resume could continue.
+            fs::remove_all(removedParts(o));  // rename does not replace a folder
             fs::rename(parts, removedParts(o));
             fs::remove_all(removedParts(o));
         } catch (const std::exception& e) {

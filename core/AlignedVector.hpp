@@ -54,6 +54,13 @@ bool prefaultForWrite(const V& v, std::size_t count) {
     return prefaultBytesForWrite(v.data(), count * sizeof(typename V::value_type));
 }
 
+// Room for n elements in v, its pages resident (fresh memory about to be written in full).
+template <class V>
+void reserveResident(V& v, std::size_t n) {
+    v.reserve(n);
+    prefaultForWrite(v, n);
+}
+
 template <class T>
 struct AlignedAllocator {
     using value_type = T;

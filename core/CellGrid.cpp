@@ -14,13 +14,9 @@ bool CellGrid::bin(const double* x, const double* y, std::size_t n, const Box& b
     if (nx_ < 3 || ny_ < 3) return false;
     const std::size_t cells = static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_);
     // Released after each list build: its arrays are fresh memory every time.
-    auto fresh = [](auto& v, std::size_t size) {
-        v.reserve(size);
-        prefaultForWrite(v, size);
-    };
-    fresh(cellOfParticle_, n);
-    fresh(cellStart_, cells + 1);
-    fresh(members_, n);
+    reserveResident(cellOfParticle_, n);
+    reserveResident(cellStart_, cells + 1);
+    reserveResident(members_, n);
     cellOfParticle_.resize(n);
     cellStart_.assign(cells + 1, 0);
     const double sx = nx_ / box.lx, sy = ny_ / box.ly;

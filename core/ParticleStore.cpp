@@ -5,9 +5,8 @@
 namespace grains {
 
 void ParticleStore::resize(std::size_t n) {
-    auto zeros = [n](auto& v) {  // its pages made resident at once, then written
-        v.reserve(n);
-        prefaultForWrite(v, n);
+    auto zeros = [n](auto& v) {
+        reserveResident(v, n);
         v.assign(n, 0);
     };
     for (auto* v : {&x, &y, &vx, &vy, &omega, &fx, &fy, &torque, &radius, &mass, &invMass,
@@ -31,8 +30,7 @@ namespace {
 template <class V>
 void permuteArray(V& v, std::span<const std::int32_t> order) {
     V out;
-    out.reserve(v.size());
-    prefaultForWrite(out, v.size());  // fresh memory at every re-sort
+    reserveResident(out, v.size());  // fresh memory at every re-sort
     out.resize(v.size());
     for (std::size_t s = 0; s < order.size(); ++s) out[s] = v[static_cast<std::size_t>(order[s])];
     v.swap(out);

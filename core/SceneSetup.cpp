@@ -60,7 +60,7 @@ double smallestRadiusOf(const std::string& path) {
     static std::map<std::string, double> known;
     {
         const std::lock_guard<std::mutex> lock(mutex);
-        if (!ec && known.count(key)) return known.at(key);
+        if (const auto hit = known.find(key); !ec && hit != known.end()) return hit->second;
     }
     const LammpsData data = readSceneData(path);  // throws on a bad file, caches nothing
     double rmin = 0.5 * data.atoms.front().diameter;

@@ -12,6 +12,7 @@
 
 #include "bench/BenchCommon.hpp"
 #include "kernels/EffectDispatch.hpp"
+#include "kernels/ForceRecord.hpp"
 #include "kernels/Integrator.hpp"
 
 namespace grains::bench {
@@ -21,22 +22,23 @@ struct Setup {
     Engine engine;
     ParticleStore p;
     VerletList list;
-    AlignedVector<double> fx, fy, tq;
+    AlignedVector<double> force;  // records (ForceRecord.hpp)
 
     Setup(std::int64_t n, int threads)
         : engine(packing(n).particles, packing(n).box, settingsFor(kLammpsBiaxial, threads)) {
         engine.step(5);
         p = engine.particles();
         list = engine.list();
+        // The engine's table points at its reused force slots; this one at pair k's record.
+        list.buildGatherTable(p.size());
         const std::size_t pairs = list.pairCount();
-        // One more, 0, for the gather table's padding (as the engine's pair arrays).
-        fx.assign(pairs + 1, 0.0), fy.assign(pairs + 1, 0.0), tq.assign(pairs + 1, 0.0);
+        // One more record, zeros, for the gather table's padding (as the engine's).
+        force.assign(force_record::kDoubles * (pairs + 1), 0.0);
         const PairInputs in{list.pairI.data(), list.pairJ.data(), pairs,           p.x.data(),
                             p.y.data(),        p.vx.data(),       p.vy.data(),     p.omega.data(),
                             p.radius.data(),   p.mass.data(),     engine.box().lx, engine.box().ly,
                             p.size()};
-        const PairOutputs out{fx.data(), fy.data(), tq.data(), list.history0.data(),
-                              list.history1.data()};
+        const PairOutputs out{force.data(), list.history0.data(), list.history1.data()};
         PairBlockSums sums;
         kernelsFor(EffectSet{kLammpsBiaxial}, true)
             .pairForces(engine.settings().contact, in, out, 0, pairs, false, sums);
@@ -90,9 +92,7 @@ void sumForcesBench(benchmark::State& state, std::int64_t n, int threads) {
     std::vector<double> kinetic(2 * l.forceChunkCount());
     ForceSumArgs a{l.gatherStart.data(),
                    l.gatherSlots.data(),
-                   s.fx.data(),
-                   s.fy.data(),
-                   s.tq.data(),
+                   s.force.data(),
                    p.radius.data(),
                    p.mass.data(),
                    p.invMass.data(),

@@ -16,6 +16,7 @@
 
 #include "bench/BenchCommon.hpp"
 #include "kernels/EffectDispatch.hpp"
+#include "kernels/ForceRecord.hpp"
 #include "kernels/PairForceReference.hpp"
 
 namespace grains::bench {
@@ -33,15 +34,14 @@ void pairForces(benchmark::State& state, std::uint32_t bits, bool simd, std::int
     const ParticleStore& p = engine.particles();
     VerletList list = engine.list();
     const std::size_t pairs = list.pairCount();
-    AlignedVector<double> fx(pairs), fy(pairs), tq(pairs);
+    AlignedVector<double> force(force_record::kDoubles * pairs);
     const ContactParams cp = engine.settings().contact;
     const EffectSet effects{bits};
     const PairInputs in{list.pairI.data(), list.pairJ.data(), pairs,           p.x.data(),
                         p.y.data(),        p.vx.data(),       p.vy.data(),     p.omega.data(),
                         p.radius.data(),   p.mass.data(),     engine.box().lx, engine.box().ly,
                         p.size()};
-    const PairOutputs out{fx.data(), fy.data(), tq.data(), list.history0.data(),
-                          list.history1.data()};
+    const PairOutputs out{force.data(), list.history0.data(), list.history1.data()};
     const PairKernelFn kernel = simd ? kernelsFor(effects, true).pairForces : nullptr;
     const std::size_t nb = (pairs + kPairBlock - 1) / kPairBlock;
     std::vector<PairBlockSums> blockSums(nb);

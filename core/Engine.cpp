@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "core/Error.hpp"
+#include "kernels/ForceRecord.hpp"
 #include "kernels/PairForceReference.hpp"
 
 namespace grains {
@@ -120,19 +121,16 @@ void Engine::planForcePass() {
 }
 
 void Engine::sizePairScratch() {
-    const std::size_t size = schedule_.slotCount() * kPairBlock + 1;
-    for (auto* a : {&pairFx_, &pairFy_, &pairTq_}) {
-        a->resize(size);
-        (*a)[size - 1] = 0.0;
-    }
+    // One record per pair of the slots, then the padding's: zeros.
+    const std::size_t records = schedule_.slotCount() * kPairBlock + 1;
+    pairForce_.resize(force_record::kDoubles * records);
+    force_record::store(pairForce_.data() + force_record::kDoubles * (records - 1), 0.0, 0.0, 0.0);
 }
 
 void Engine::releaseScratch() {
     list_.releaseGatherTable();
     list_.releaseSpare();
-    AlignedBuffer<double>().swap(pairFx_);
-    AlignedBuffer<double>().swap(pairFy_);
-    AlignedBuffer<double>().swap(pairTq_);
+    AlignedBuffer<double>().swap(pairForce_);
     sortGrid_.release();
 }
 
@@ -146,8 +144,7 @@ void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead) {
                         p_.y.data(),        p_.vx.data(),       p_.vy.data(), p_.omega.data(),
                         p_.radius.data(),   p_.mass.data(),     box_.lx,      box_.ly,
                         p_.size()};
-    const PairOutputs out{pairFx_.data(), pairFy_.data(), pairTq_.data(), list_.history0.data(),
-                          list_.history1.data()};
+    const PairOutputs out{pairForce_.data(), list_.history0.data(), list_.history1.data()};
     const std::size_t nb = blocksOf(pairs, kPairBlock);
     blockSums_.assign(nb, PairBlockSums{});
     const auto pairKernel = kernels_.pairForces;
@@ -158,7 +155,7 @@ void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead) {
         const std::size_t begin = b * kPairBlock, end = std::min(pairs, begin + kPairBlock);
         PairOutputs at = out;  // this block's forces go to its slot
         const std::size_t slot = static_cast<std::size_t>(slots[b]) * kPairBlock;
-        at.fx += slot, at.fy += slot, at.tq += slot;
+        at.force += force_record::kDoubles * slot;
         at.forceBase = begin;
         if (pairKernel)
             pairKernel(cp, in, at, begin, end, updateHistory, blockSums_[b]);
@@ -171,9 +168,7 @@ void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead) {
     chunkKinetic_.assign(2 * chunks, 0.0);
     const ForceSumArgs fa{list_.gatherStart.data(),
                           list_.gatherSlots.data(),
-                          pairFx_.data(),
-                          pairFy_.data(),
-                          pairTq_.data(),
+                          pairForce_.data(),
                           p_.radius.data(),
                           p_.mass.data(),
                           p_.invMass.data(),

@@ -87,11 +87,11 @@ class Engine {
     KernelSet kernels_{};
     VerletList list_;
     CellGrid sortGrid_;
-    // The pair forces, in the slots of schedule_ (kPairBlock pairs each, reused within a
-    // force evaluation), written in full before they are read (a kernel writes tq whenever
-    // rotation is on): no zero-fill. One more entry, always 0, that the gather table's
-    // padding points at.
-    AlignedBuffer<double> pairFx_, pairFy_, pairTq_;
+    // The pair forces as records (kernels/ForceRecord.hpp), in the slots of schedule_
+    // (kPairBlock pairs each, reused within a force evaluation), written in full before
+    // they are read: no zero-fill. One more record, zeros, that the gather table's padding
+    // points at.
+    AlignedBuffer<double> pairForce_;
     void planForcePass();  // after every list build or restore
     void sizePairScratch();
     std::vector<PairBlockSums> blockSums_;

@@ -5,9 +5,9 @@
 // share of the force chunks (the gather-and-kick unit): a chunk as soon as every block
 // holding a pair of its particles is computed. So most pair forces are read back from
 // cache, and a block's forces need to live only until its last chunk is summed: blocks
-// share a few storage slots, reused in turn, instead of one array entry per listed pair
-// (24 bytes per pair that would go to memory and back at every step). The blocks that a
-// later share's chunk waits for come first in their share and keep their own slots.
+// share a few storage slots, reused in turn, instead of one record per listed pair (32
+// bytes per pair that would go to memory and back at every step). The blocks that a later
+// share's chunk waits for come first in their share and keep their own slots.
 //
 // Every block and every chunk is computed exactly as in any other order, and a chunk's
 // kick comes after every block that reads its particles: the bits do not depend on the

@@ -72,7 +72,7 @@ class VerletList {
     // the pairs gatherSlots[kGatherLanes s + i % kGatherLanes] for s in
     // [gatherStart[b], gatherStart[b + 1]), b = i / kGatherLanes: its own row, then the
     // pairs whose second member it is, marked by kSecondMember, then padding, the index
-    // pairCount() (the force arrays hold a zero there). A block has as many slots as its
+    // pairCount() (its force record holds zeros). A block has as many slots as its
     // busiest particle needs: one 8-lane load per slot and field sums a whole block. The
     // engine then points the entries at its pair-force storage (placePairForces).
     static constexpr std::size_t kGatherLanes = gather_table::kLanes;

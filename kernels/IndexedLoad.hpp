@@ -11,7 +11,7 @@
 namespace grains {
 
 #if defined(__AVX512F__)
-inline __m512d loadIndexed8(const double* base, const std::uint32_t* k) {
+[[gnu::always_inline]] inline __m512d loadIndexed8(const double* base, const std::uint32_t* k) {
     const __m128d p01 = _mm_loadh_pd(_mm_load_sd(base + k[0]), base + k[1]);
     const __m128d p23 = _mm_loadh_pd(_mm_load_sd(base + k[2]), base + k[3]);
     const __m128d p45 = _mm_loadh_pd(_mm_load_sd(base + k[4]), base + k[5]);

@@ -7,8 +7,8 @@
 #include <type_traits>
 #include <xsimd/xsimd.hpp>
 
+#include "kernels/ForceRecord.hpp"
 #include "kernels/GatherTable.hpp"
-#include "kernels/IndexedLoad.hpp"
 
 namespace grains {
 
@@ -103,56 +103,86 @@ double kickDriftLoop(const KickDriftArgs& a, std::size_t begin, std::size_t end)
     return maxTail;
 }
 
+// Bit l of `bits` (l < 8) copied to bits 2l and 2l + 1.
+inline std::uint32_t spreadBitPairs(std::uint32_t bits) {
+#if defined(__BMI2__)
+    return _pdep_u32(bits, 0x5555u) * 3u;
+#else
+    std::uint32_t spread = 0;
+    for (unsigned l = 0; l < 8; ++l) spread |= ((bits >> l) & 1u) * (3u << (2 * l));
+    return spread;
+#endif
+}
+
 // Sums the pair forces of particles [begin, end) (begin a multiple of 8) from the gather
-// table into fx, fy and (with rotation) tq, particle i at [i - begin]: per block of 8,
-// one vector of 8 indexed loads per slot and field (IndexedLoad.hpp; on the Zen 5
-// machine 40% faster than the vgatherdpd it replaced, SumForcesAndKick 10.3-11.5 ->
-// 6.0-6.4 ns per particle), a first member adding the pair's force and a second member
-// subtracting it. Lanes run the same adds in the same order on any SIMD width: x + (-y)
-// is x - y exactly.
+// table into fx, fy and (with rotation) tq, particle i at [i - begin], a first member
+// adding its pair's force and a second member subtracting it. Lanes run the same adds in
+// the same order on any SIMD width: x + (-y) is x - y exactly.
+//
+// On AVX-512 a slot of a block is 8 record loads (ForceRecord.hpp), two particles' records
+// to a vector, added up as they are; the sums are transposed into fx, fy, tq once per
+// block. The three-array layout before took 24 scalar loads and 21 shuffles per slot.
 template <bool Rotation>
 void sumGatheredForces(const ForceSumArgs& a, std::size_t begin, std::size_t end, double* fx,
                        double* fy, double* tq) {
-    constexpr std::size_t L = gather_table::kLanes;
+    constexpr std::size_t L = gather_table::kLanes, R = force_record::kDoubles;
     for (std::size_t b = begin / L; b * L < end; ++b) {
         const std::size_t first = b * L, lanes = std::min(L, end - first), to = first - begin;
         const auto s0 = static_cast<std::size_t>(a.gatherStart[b]);
         const auto s1 = static_cast<std::size_t>(a.gatherStart[b + 1]);
 #if defined(__AVX512F__) && defined(__AVX512DQ__) && defined(__AVX512VL__)
-        static_assert(L == 8, "one __m512d per field and block");
-        __m512d sx = _mm512_setzero_pd(), sy = sx, st = sx;
+        static_assert(L == 8 && R == 4, "two records per __m512d, four per block");
+        // Sums of the records of particles (0, 2), (1, 3), (4, 6) and (5, 7).
+        __m512d z02 = _mm512_setzero_pd(), z13 = z02, z46 = z02, z57 = z02;
         const __m512d signBit = _mm512_castsi512_pd(_mm512_set1_epi64(INT64_MIN));
+        const double* records = a.pairForce;
         for (std::size_t s = s0; s < s1; ++s) {
             const std::int32_t* e = a.gatherSlots + L * s;
-            const __mmask8 second =
-                _mm256_movepi32_mask(_mm256_load_si256(reinterpret_cast<const __m256i*>(e)));
-            std::uint32_t k[L];
-#pragma GCC unroll 8
-            for (std::size_t l = 0; l < L; ++l)
-                k[l] = static_cast<std::uint32_t>(e[l] & gather_table::kPairIndex);
-            const __m512d vx = loadIndexed8(a.pairFx, k), vy = loadIndexed8(a.pairFy, k);
-            sx = _mm512_add_pd(sx, _mm512_mask_xor_pd(vx, second, vx, signBit));
-            sy = _mm512_add_pd(sy, _mm512_mask_xor_pd(vy, second, vy, signBit));
-            if constexpr (Rotation) st = _mm512_add_pd(st, loadIndexed8(a.pairTq, k));
+            const auto at = [&](std::size_t l) {
+                return records + R * static_cast<std::uint32_t>(e[l] & gather_table::kPairIndex);
+            };
+            const auto two = [&](std::size_t l0, std::size_t l1) {
+                return _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(at(l0))),
+                                          _mm256_load_pd(at(l1)), 1);
+            };
+            // Bits 2l and 2l + 1 set when particle l is the pair's second member: its fx and
+            // fy lanes flip sign (the torque term does not).
+            const auto second = static_cast<std::uint32_t>(
+                _mm256_movepi32_mask(_mm256_load_si256(reinterpret_cast<const __m256i*>(e))));
+            const std::uint32_t flip = spreadBitPairs(second);
+            const auto add = [&](__m512d sum, __m512d v, std::uint32_t bits) {
+                const auto m = static_cast<__mmask8>(bits & 0x33u);
+                return _mm512_add_pd(sum, _mm512_mask_xor_pd(v, m, v, signBit));
+            };
+            z02 = add(z02, two(0, 2), flip);
+            z13 = add(z13, two(1, 3), flip >> 2);
+            z46 = add(z46, two(4, 6), flip >> 8);
+            z57 = add(z57, two(5, 7), flip >> 10);
         }
+        const __m512d t0 = _mm512_unpacklo_pd(z02, z13);  // fx0 fx1 | tq0 tq1 | fx2 fx3 | ..
+        const __m512d t1 = _mm512_unpackhi_pd(z02, z13);  // fy0 fy1 | 0 0 | fy2 fy3 | ..
+        const __m512d t2 = _mm512_unpacklo_pd(z46, z57);
+        const __m512d t3 = _mm512_unpackhi_pd(z46, z57);
         const auto store = static_cast<__mmask8>((1u << lanes) - 1u);
-        _mm512_mask_storeu_pd(fx + to, store, sx);
-        _mm512_mask_storeu_pd(fy + to, store, sy);
-        if constexpr (Rotation) _mm512_mask_storeu_pd(tq + to, store, st);
+        _mm512_mask_storeu_pd(fx + to, store, _mm512_shuffle_f64x2(t0, t2, 0x88));
+        _mm512_mask_storeu_pd(fy + to, store, _mm512_shuffle_f64x2(t1, t3, 0x88));
+        if constexpr (Rotation)
+            _mm512_mask_storeu_pd(tq + to, store, _mm512_shuffle_f64x2(t0, t2, 0xDD));
 #else
         for (std::size_t l = 0; l < lanes; ++l) {
             double sx = 0.0, sy = 0.0, st = 0.0;
             for (std::size_t s = s0; s < s1; ++s) {
                 const std::int32_t entry = a.gatherSlots[L * s + l];
-                const auto k = static_cast<std::size_t>(entry & gather_table::kPairIndex);
+                const double* record =
+                    a.pairForce + R * static_cast<std::size_t>(entry & gather_table::kPairIndex);
                 if (entry < 0) {
-                    sx -= a.pairFx[k];
-                    sy -= a.pairFy[k];
+                    sx -= record[force_record::kFx];
+                    sy -= record[force_record::kFy];
                 } else {
-                    sx += a.pairFx[k];
-                    sy += a.pairFy[k];
+                    sx += record[force_record::kFx];
+                    sy += record[force_record::kFy];
                 }
-                if constexpr (Rotation) st += a.pairTq[k];
+                if constexpr (Rotation) st += record[force_record::kTq];
             }
             fx[to + l] = sx;
             fy[to + l] = sy;

@@ -27,7 +27,7 @@ double kickDrift(const KickDriftArgs& a, std::size_t begin, std::size_t end);
 
 struct ForceSumArgs {
     const std::int32_t *gatherStart, *gatherSlots;  // VerletList's gather table
-    const double *pairFx, *pairFy, *pairTq;         // pair count + 1 entries, the last 0
+    const double* pairForce;  // records (ForceRecord.hpp); the padding entry's is zeros
     const double *radius, *mass, *invMass, *invInertia;
     double *vx, *vy, *omega;
     double *fx, *fy, *torque;

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/Box.hpp"
+#include "kernels/ForceRecord.hpp"
 
 namespace grains {
 
@@ -11,6 +12,9 @@ void pairForcesReference(EffectSet e, const ContactParams& cp, const PairInputs&
                          bool updateHistory, PairBlockSums& sums) {
     const bool friction = e.has(kFriction), tdrag = e.has(kTangentialDrag);
     const bool projected = e.has(kProjectedHistory), totalCap = e.has(kTotalCoulomb);
+    const auto record = [&](std::size_t k) {
+        return out.force + force_record::kDoubles * (k - out.forceBase);
+    };
     for (std::size_t k = begin; k < end; ++k) {
         const std::size_t i = static_cast<std::size_t>(in.pairI[k]);
         const std::size_t j = static_cast<std::size_t>(in.pairJ[k]);
@@ -19,8 +23,7 @@ void pairForcesReference(EffectSet e, const ContactParams& cp, const PairInputs&
         const double rsq = dx * dx + dy * dy;
         const double radsum = in.radius[i] + in.radius[j];
         if (rsq >= radsum * radsum) {
-            out.fx[k - out.forceBase] = out.fy[k - out.forceBase] = 0.0;
-            if (e.tangential()) out.tq[k - out.forceBase] = 0.0;
+            force_record::store(record(k), 0.0, 0.0, 0.0);
             if (friction) {
                 out.history0[k] = 0.0;  // contact lost: history forgotten
                 if (projected) out.history1[k] = 0.0;
@@ -37,7 +40,7 @@ void pairForcesReference(EffectSet e, const ContactParams& cp, const PairInputs&
 
         double fn = cp.kn * delta;  // along e_n, repulsive positive
         if (e.has(kNormalDrag)) fn -= meff * cp.gammaN * vn;
-        double ftx = 0.0, fty = 0.0;
+        double ftx = 0.0, fty = 0.0, tq = 0.0;
         bool slides = false;
         if (e.tangential()) {
             const double wsum =
@@ -114,11 +117,10 @@ void pairForcesReference(EffectSet e, const ContactParams& cp, const PairInputs&
                     out.history0[k] = -eny * hx + enx * hy;
                 }
             }
-            out.tq[k - out.forceBase] = enx * fty - eny * ftx;
+            tq = enx * fty - eny * ftx;
         }
         const double fx = fn * enx + ftx, fy = fn * eny + fty;
-        out.fx[k - out.forceBase] = fx;
-        out.fy[k - out.forceBase] = fy;
+        force_record::store(record(k), fx, fy, tq);
         sums.wxx += dx * fx;
         sums.wyy += dy * fy;
         sums.wxy += dx * fy;

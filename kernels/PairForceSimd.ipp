@@ -6,6 +6,7 @@
 #include <bit>
 #include <xsimd/xsimd.hpp>
 
+#include "kernels/ForceRecord.hpp"
 #include "kernels/IndexedLoad.hpp"
 #include "kernels/PairForceSimd.hpp"
 
@@ -18,8 +19,12 @@ inline constexpr std::size_t W = Batch::size;
 // 1 - 2^-40: a squared comparison this far below the bound decides a sqrt comparison exactly.
 inline constexpr double kBelowOne = 1.0 - 0x1p-40;
 
+// The helpers of the kernel body are always inlined: with the force records' stores the
+// body outgrew GCC's inlining budget, and as calls they made the comparison scene ~20%
+// slower.
+//
 // Gathers base[idx[l]] for the W lanes: one vgatherdpd on AVX-512 and AVX2.
-inline Batch gather(const double* base, const std::int32_t* idx) {
+[[gnu::always_inline]] inline Batch gather(const double* base, const std::int32_t* idx) {
 #if defined(__AVX512F__)
     static_assert(W == 8);
     return Batch(
@@ -40,7 +45,7 @@ inline Batch gather(const double* base, const std::int32_t* idx) {
 // two: the gathers then run beside the loads and shuffles of the rest (PairForceBench,
 // lammps_biaxial on the Zen 5 machine: 7.5 ns per particle-step, against 9.3 with seven
 // gathers and 12.8 with none). Same values either way.
-inline Batch loadIndexed(const double* base, const std::int32_t* idx) {
+[[gnu::always_inline]] inline Batch loadIndexed(const double* base, const std::int32_t* idx) {
 #if defined(__AVX512F__)
     static_assert(W == 8);
     return Batch(loadIndexed8(base, reinterpret_cast<const std::uint32_t*>(idx)));
@@ -168,8 +173,8 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
 
     // Cost per block of W pairs with friction and rotation: 7 window loads of the first
     // members, 5 fields of the second members from scalar loads and 2 gathers (without
-    // velocities: 3 window loads, 3 fields from scalar loads, no gather), ~60 flops, 5
-    // stores.
+    // velocities: 3 window loads, 3 fields from scalar loads, no gather), ~60 flops, 2
+    // stores of history and 4 of force records.
     for (std::size_t k = begin; k < end; k += W) {
         const std::size_t valid = std::min(W, end - k);
         if (valid == W) {  // full blocks gather straight from the list
@@ -197,7 +202,7 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
         const Batch delta = radsum - r;
 
         Batch fn = kn * delta;
-        Batch ftx(0.0), fty(0.0);
+        Batch ftx(0.0), fty(0.0), tq(0.0);
         auto slides = touch && (zero > one);  // all false
         constexpr bool kVelocities = E.has(kNormalDrag) || E.tangential();
         if constexpr (kVelocities) {
@@ -284,14 +289,13 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
                                          xsimd::select(touch, -eny * hx + enx * hy, zero));
                     }
                 }
-                simd::storePairs(out.tq, k - out.forceBase, valid,
-                                 xsimd::select(touch, enx * fty - eny * ftx, zero));
+                tq = xsimd::select(touch, enx * fty - eny * ftx, zero);
             }
         }
         const Batch fx = xsimd::select(touch, fn * enx + ftx, zero);
         const Batch fy = xsimd::select(touch, fn * eny + fty, zero);
-        simd::storePairs(out.fx, k - out.forceBase, valid, fx);
-        simd::storePairs(out.fy, k - out.forceBase, valid, fy);
+        force_record::storeBatches(out.force + force_record::kDoubles * (k - out.forceBase), valid,
+                                   fx, fy, tq);
         if (valid == W) {
             sWxx = sWxx + dx * fx;
             sWyy = sWyy + dy * fy;

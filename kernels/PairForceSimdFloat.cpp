@@ -15,6 +15,8 @@
 #include <algorithm>
 #include <xsimd/xsimd.hpp>
 
+#include "kernels/ForceRecord.hpp"
+
 namespace grains {
 namespace simdf {
 
@@ -140,6 +142,7 @@ void pairForcesSimdFloat(const ContactParams& cp, const PairInputs& in, const Pa
 
         FBatch fn = kn * delta;
         FBatch ftx(0.0f), fty(0.0f);
+        DBatch tq(0.0);
         auto slides = touch && (zero > one);  // all false
         constexpr bool kVelocities = E.has(kNormalDrag) || E.tangential();
         if constexpr (kVelocities) {
@@ -183,16 +186,14 @@ void pairForcesSimdFloat(const ContactParams& cp, const PairInputs& in, const Pa
                     simdf::storePairs(out.history0, k, valid,
                                       xsimd::select(simdf::widenMask(touch), xiKept, dzero));
                 }
-                simdf::storePairs(
-                    out.tq, k - out.forceBase, valid,
-                    xsimd::select(simdf::widenMask(touch), widen(enx * fty - eny * ftx), dzero));
+                tq = xsimd::select(simdf::widenMask(touch), widen(enx * fty - eny * ftx), dzero);
             }
         }
         const auto touchD = simdf::widenMask(touch);
         const DBatch fx = xsimd::select(touchD, widen(fn * enx + ftx), dzero);
         const DBatch fy = xsimd::select(touchD, widen(fn * eny + fty), dzero);
-        simdf::storePairs(out.fx, k - out.forceBase, valid, fx);
-        simdf::storePairs(out.fy, k - out.forceBase, valid, fy);
+        force_record::storeBatches(out.force + force_record::kDoubles * (k - out.forceBase), valid,
+                                   fx, fy, tq);
         alignas(64) double laneValid[W];
         for (std::size_t l = 0; l < W; ++l) laneValid[l] = l < valid ? 1.0 : 0.0;
         const DBatch vmask = DBatch::load_aligned(laneValid);

@@ -23,12 +23,11 @@ struct PairInputs {
 };
 
 struct PairOutputs {
-    // Pair k's force and torque term at fx[k - forceBase] etc., its history at
+    // Pair k's force record (ForceRecord.hpp) at force + 4 (k - forceBase), its history at
     // history0[k]: the engine keeps the forces of each block of pairs only while they are
-    // needed, in a few reused slots (ForcePassSchedule).
-    double* fx;  // force on i from j (j gets minus this)
-    double* fy;
-    double* tq;        // e_n x F_t: torque_i -= R_i tq, torque_j -= R_j tq
+    // needed, in a few reused slots (ForcePassSchedule). The record holds the force on i
+    // from j (j gets minus it) and tq = e_n x F_t: torque_i -= R_i tq, torque_j -= R_j tq.
+    double* force;
     double* history0;  // scalar along e_t, or x of the vector
     double* history1;  // y of the vector (projected history only)
     std::size_t forceBase = 0;

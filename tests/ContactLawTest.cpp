@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "kernels/ForceRecord.hpp"
 #include "kernels/PairForceReference.hpp"
 #include "kernels/PairForceSimd.hpp"
 #include "tests/EngineFixtures.hpp"
@@ -121,19 +122,20 @@ void expectCoulombCap(Kernel&& kernel, std::uint32_t effects) {
     const double x[2] = {0.0, 0.95}, y[2] = {0.0, 0.0};
     const double vx[2] = {0.0, 0.0}, vy[2] = {0.0, -0.01}, om[2] = {0.0, 0.0};
     const double r[2] = {0.5, 0.5}, m[2] = {1.0, 1.0};
-    double fx[1], fy[1], tq[1], h0[1] = {0.0}, h1[1] = {0.0};
+    double force[force_record::kDoubles], h0[1] = {0.0}, h1[1] = {0.0};
     ContactParams cp;
     cp.kn = 1.0, cp.kt = 0.5, cp.mu = 0.3, cp.dt = 0.05;
     const PairInputs in{pi, pj, 1, x, y, vx, vy, om, r, m, 100.0, 100.0};
-    const PairOutputs out{fx, fy, tq, h0, h1};
+    const PairOutputs out{force, h0, h1};
     const double delta = 0.05, cap = cp.mu * cp.kn * delta;
     for (int k = 1; k <= 100; ++k) {
         PairBlockSums sums;
         kernel(EffectSet{effects}, cp, in, out, sums);
         const double sheared = cp.kt * 0.01 * cp.dt * k;  // k_t * accumulated slip
-        EXPECT_NEAR(std::fabs(fy[0]), std::min(sheared, cap), 1e-12) << "step " << k;
+        EXPECT_NEAR(std::fabs(force[force_record::kFy]), std::min(sheared, cap), 1e-12)
+            << "step " << k;
         EXPECT_EQ(sums.sliding, sheared > cap + 1e-12 ? 1.0 : 0.0) << "step " << k;
-        EXPECT_NEAR(fx[0], -cp.kn * delta, 1e-12);
+        EXPECT_NEAR(force[force_record::kFx], -cp.kn * delta, 1e-12);
     }
 }
 

@@ -27,6 +27,7 @@
 #include "core/VerletList.hpp"
 #include "core/config/SceneParser.hpp"
 #include "kernels/EffectDispatch.hpp"
+#include "kernels/ForceRecord.hpp"
 #include "kernels/PairForceReference.hpp"
 #include "kernels/PairForceSimdFloat.hpp"
 
@@ -99,13 +100,14 @@ const FloatScene& scene() {
 }
 
 struct Result {
-    std::vector<double> fx, fy, tq, h0, h1;
+    std::vector<double> force, h0, h1;  // force: the records (ForceRecord.hpp)
     PairBlockSums sums;
     explicit Result(const FloatScene& s)
-        : fx(s.pairs(), -7.0), fy(s.pairs(), -7.0), tq(s.pairs(), 0.0), h0(s.h0), h1(s.pairs()) {}
-    PairOutputs outputs() {
-        return PairOutputs{fx.data(), fy.data(), tq.data(), h0.data(), h1.data()};
-    }
+        : force(force_record::kDoubles * s.pairs(), -7.0), h0(s.h0), h1(s.pairs()) {}
+    PairOutputs outputs() { return PairOutputs{force.data(), h0.data(), h1.data()}; }
+    double fx(std::size_t k) const { return force[force_record::kDoubles * k + force_record::kFx]; }
+    double fy(std::size_t k) const { return force[force_record::kDoubles * k + force_record::kFy]; }
+    double tq(std::size_t k) const { return force[force_record::kDoubles * k + force_record::kTq]; }
 };
 
 std::string setName(const ::testing::TestParamInfo<std::uint32_t>& info) {
@@ -133,20 +135,20 @@ TEST_P(FloatKernel, AgreesWithTheDoubleReferenceToFloatRoundOff) {
         double worstForce = 0, worstHistory = 0, sxx = 0, syy = 0, sxy = 0, sov = 0;
         for (std::size_t p = 0; p < s.pairs(); ++p) {
             worstForce =
-                std::max({worstForce, std::fabs(f.fx[p] - r.fx[p]), std::fabs(f.fy[p] - r.fy[p])});
-            if (e.tangential()) worstForce = std::max(worstForce, std::fabs(f.tq[p] - r.tq[p]));
+                std::max({worstForce, std::fabs(f.fx(p) - r.fx(p)), std::fabs(f.fy(p) - r.fy(p))});
+            if (e.tangential()) worstForce = std::max(worstForce, std::fabs(f.tq(p) - r.tq(p)));
             if (e.has(kFriction))
                 worstHistory = std::max(worstHistory, std::fabs(f.h0[p] - r.h0[p]));
             const auto i = static_cast<std::size_t>(s.pairI[p]),
                        j = static_cast<std::size_t>(s.pairJ[p]);
             const double dx = Box::minimumImage(s.p.x[i] - s.p.x[j], s.box.lx);
             const double dy = Box::minimumImage(s.p.y[i] - s.p.y[j], s.box.ly);
-            sxx += std::fabs(dx * r.fx[p]);
-            syy += std::fabs(dy * r.fy[p]);
-            sxy += std::fabs(dx * r.fy[p]);
-            if (r.fx[p] != 0.0 || r.fy[p] != 0.0) sov += s.p.radius[i] + s.p.radius[j];
-            if (r.fx[p] == 0.0 && r.fy[p] == 0.0) {  // not touching: exact zeros
-                EXPECT_EQ(f.fx[p], 0.0) << "pair " << p;
+            sxx += std::fabs(dx * r.fx(p));
+            syy += std::fabs(dy * r.fy(p));
+            sxy += std::fabs(dx * r.fy(p));
+            if (r.fx(p) != 0.0 || r.fy(p) != 0.0) sov += s.p.radius[i] + s.p.radius[j];
+            if (r.fx(p) == 0.0 && r.fy(p) == 0.0) {  // not touching: exact zeros
+                EXPECT_EQ(f.fx(p), 0.0) << "pair " << p;
                 if (e.has(kFriction)) {
                     EXPECT_EQ(f.h0[p], 0.0) << "pair " << p;
                 }

@@ -26,6 +26,7 @@
 #include "core/Rng.hpp"
 #include "core/VerletList.hpp"
 #include "kernels/EffectDispatch.hpp"
+#include "kernels/ForceRecord.hpp"
 #include "kernels/PairForceReference.hpp"
 #include "kernels/PairForceSimd.hpp"
 
@@ -144,16 +145,19 @@ const PairScene& scene() {
 
 // Output arrays of one kernel run, initialised from the scene's histories.
 struct PairResult {
-    std::vector<double> fx, fy, tq, h0, h1;
+    std::vector<double> force, h0, h1;  // force: the records (ForceRecord.hpp)
     PairBlockSums sums;
     explicit PairResult(const PairScene& s, double sentinel = 0.0)
-        : fx(s.pairs(), sentinel),
-          fy(s.pairs(), sentinel),
-          tq(s.pairs(), sentinel),
-          h0(s.h0),
-          h1(s.h1) {}
-    PairOutputs outputs() {
-        return PairOutputs{fx.data(), fy.data(), tq.data(), h0.data(), h1.data()};
+        : force(force_record::kDoubles * s.pairs(), sentinel), h0(s.h0), h1(s.h1) {}
+    PairOutputs outputs() { return PairOutputs{force.data(), h0.data(), h1.data()}; }
+    double fx(std::size_t k) const { return force[force_record::kDoubles * k + force_record::kFx]; }
+    double fy(std::size_t k) const { return force[force_record::kDoubles * k + force_record::kFy]; }
+    double tq(std::size_t k) const { return force[force_record::kDoubles * k + force_record::kTq]; }
+    bool recordIs(std::size_t k, double value) const {
+        return std::all_of(
+            force.begin() + static_cast<std::ptrdiff_t>(force_record::kDoubles * k),
+            force.begin() + static_cast<std::ptrdiff_t>(force_record::kDoubles * (k + 1)),
+            [value](double v) { return v == value; });
     }
 };
 
@@ -174,28 +178,28 @@ void expectAgreement(EffectSet e, const PairScene& s, const PairResult& simd, co
         const double dx = Box::minimumImage(s.p.x[i] - s.p.x[j], s.box.lx);
         const double dy = Box::minimumImage(s.p.y[i] - s.p.y[j], s.box.ly);
         const double delta = s.p.radius[i] + s.p.radius[j] - std::sqrt(dx * dx + dy * dy);
-        sxx += std::fabs(dx * ref.fx[k]);
-        syy += std::fabs(dy * ref.fy[k]);
-        sxy += std::fabs(dx * ref.fy[k]);
+        sxx += std::fabs(dx * ref.fx(k));
+        syy += std::fabs(dy * ref.fy(k));
+        sxy += std::fabs(dx * ref.fy(k));
         if (delta > 0) sov += delta;
-        bool ok = close(simd.fx[k], ref.fx[k], s.forceScale) &&
-                  close(simd.fy[k], ref.fy[k], s.forceScale);
-        if (e.tangential()) ok = ok && close(simd.tq[k], ref.tq[k], s.forceScale);
+        bool ok = close(simd.fx(k), ref.fx(k), s.forceScale) &&
+                  close(simd.fy(k), ref.fy(k), s.forceScale);
+        if (e.tangential()) ok = ok && close(simd.tq(k), ref.tq(k), s.forceScale);
         if (e.has(kFriction)) {
             ok = ok && close(simd.h0[k], ref.h0[k], s.historyScale);
             if (e.has(kProjectedHistory)) ok = ok && close(simd.h1[k], ref.h1[k], s.historyScale);
         }
         if (delta <= 0) {  // not touching: both write exact zeros (force, torque, history)
-            ok = ok && simd.fx[k] == 0.0 && ref.fx[k] == 0.0 && simd.fy[k] == 0.0 &&
-                 ref.fy[k] == 0.0;
+            ok = ok && simd.fx(k) == 0.0 && ref.fx(k) == 0.0 && simd.fy(k) == 0.0 &&
+                 ref.fy(k) == 0.0;
             if (e.has(kFriction)) ok = ok && simd.h0[k] == 0.0 && ref.h0[k] == 0.0;
         }
         if (!ok) {
             ++failures;
             ADD_FAILURE() << what << ": pair " << k << " (" << i << ", " << j << ") delta " << delta
-                          << "\n  fx " << simd.fx[k] << " vs " << ref.fx[k] << "\n  fy "
-                          << simd.fy[k] << " vs " << ref.fy[k] << "\n  tq " << simd.tq[k] << " vs "
-                          << ref.tq[k] << "\n  h0 " << simd.h0[k] << " vs " << ref.h0[k]
+                          << "\n  fx " << simd.fx(k) << " vs " << ref.fx(k) << "\n  fy "
+                          << simd.fy(k) << " vs " << ref.fy(k) << "\n  tq " << simd.tq(k) << " vs "
+                          << ref.tq(k) << "\n  h0 " << simd.h0[k] << " vs " << ref.h0[k]
                           << "\n  h1 " << simd.h1[k] << " vs " << ref.h1[k];
         }
     }
@@ -266,7 +270,7 @@ TEST_P(EffectSetKernel, SimdEqualsFullReferenceWithAbsentEffectsZeroed) {
                             base.pairs(), true, c.sums);
         double maxDiff = 0;
         for (std::size_t k = 0; k < s.pairs(); ++k)
-            maxDiff = std::max(maxDiff, std::fabs(c.fx[k] - a.fx[k]));
+            maxDiff = std::max(maxDiff, std::fabs(c.fx(k) - a.fx(k)));
         EXPECT_GT(maxDiff, 1e-4 * base.forceScale);
     }
 }
@@ -309,9 +313,8 @@ TEST_P(EffectSetKernel, SimdHandlesTailsAndOffsets) {
             expectAgreement(e, s, a, b, begin, end, what);
             for (std::size_t k = 0; k < s.pairs(); ++k) {
                 if (k >= begin && k < end) continue;
-                const bool untouched = a.fx[k] == sentinel && a.fy[k] == sentinel &&
-                                       a.tq[k] == sentinel && a.h0[k] == sentinel &&
-                                       a.h1[k] == sentinel;
+                const bool untouched =
+                    a.recordIs(k, sentinel) && a.h0[k] == sentinel && a.h1[k] == sentinel;
                 ASSERT_TRUE(untouched)
                     << what << ": pair " << k << " outside the range was written";
             }
@@ -345,16 +348,16 @@ TEST(KernelAgreement, ZeroTangentialStiffnessUnderTheTotalCapStaysFiniteInBothKe
                 << describe(e) << ", evaluation " << evaluation;
             int reported = 0;
             for (std::size_t k = 0; k < s.pairs() && reported < 3; ++k) {
-                const bool finite = std::isfinite(a.fx[k]) && std::isfinite(b.fx[k]) &&
-                                    std::isfinite(a.fy[k]) && std::isfinite(b.fy[k]) &&
+                const bool finite = std::isfinite(a.fx(k)) && std::isfinite(b.fx(k)) &&
+                                    std::isfinite(a.fy(k)) && std::isfinite(b.fy(k)) &&
                                     std::isfinite(a.h0[k]) && std::isfinite(b.h0[k]);
                 const bool agree =
-                    close(a.fx[k], b.fx[k], s.forceScale) && close(a.fy[k], b.fy[k], s.forceScale);
+                    close(a.fx(k), b.fx(k), s.forceScale) && close(a.fy(k), b.fy(k), s.forceScale);
                 if (!finite || !agree) {
                     ++reported;
                     ADD_FAILURE() << describe(e) << ", evaluation " << evaluation << ", pair " << k
-                                  << ": simd fx " << a.fx[k] << " h0 " << a.h0[k]
-                                  << ", reference fx " << b.fx[k] << " h0 " << b.h0[k];
+                                  << ": simd fx " << a.fx(k) << " h0 " << a.h0[k]
+                                  << ", reference fx " << b.fx(k) << " h0 " << b.h0[k];
                 }
             }
         }

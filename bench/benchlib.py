@@ -9,6 +9,7 @@ descheduled thread).
 """
 import os
 import subprocess
+import sys
 import threading
 import time
 
@@ -37,6 +38,62 @@ def wait_for_quiet(max_wait, threshold=0.25):
     while load > threshold and time.perf_counter() < deadline:
         load = background_load(1.0)
     return load
+
+
+# A scalar busy loop, counting its rounds for `seconds`: the probe of cpu_speeds().
+_PROBE = """import time
+t, n = time.perf_counter(), 0
+while time.perf_counter() - t < %g:
+    for _ in range(2000):
+        n += 1
+print(n)
+"""
+
+
+def cpu_speeds(seconds=0.3):
+    """{cpu: rounds per second of a scalar busy loop pinned there}, for every CPU this process
+    may run on. The vCPUs of a cloud machine are not equal: on the 2-vCPU machines grains runs
+    on, one of them at times runs this loop at ~60% of the other's speed (a sibling thread of
+    another tenant, presumably), and grains's SIMD kernels slow by up to 40% there."""
+    speeds = {}
+    for cpu in sorted(os.sched_getaffinity(0)):
+        out = subprocess.run(["taskset", "-c", str(cpu), sys.executable, "-c", _PROBE % seconds],
+                             capture_output=True, text=True, check=True).stdout
+        speeds[cpu] = int(out) / seconds
+    return speeds
+
+
+PIN_HELP = ("CPU of the one-core runs: 'auto' (where a short scalar probe runs fastest just before, "
+            "benchlib.cpu_speeds), a CPU number, or 'none' (the scheduler's choice)")
+
+
+def check_pin(pin, script):
+    """Exits with a message unless pin is 'auto', 'none' or a CPU this process may use."""
+    if pin not in ("auto", "none") and not (pin.isdigit() and int(pin) in os.sched_getaffinity(0)):
+        sys.exit("%s: --pin %s: not 'auto', 'none' or a CPU this process may use (%s)"
+                 % (script, pin, sorted(os.sched_getaffinity(0))))
+
+
+def choose_cpu(pin):
+    """(cpu or None, probe speeds or {}) for --pin: see PIN_HELP."""
+    if pin == "auto":
+        speeds = cpu_speeds()
+        return max(speeds, key=speeds.get), speeds
+    return (None if pin == "none" else int(pin)), {}
+
+
+def describe_pin(cpu, speeds):
+    """'CPU 1 (probe CPU 0 0.62, CPU 1 1.00)': the probe's speeds relative to the fastest."""
+    if cpu is None:
+        return "the scheduler's choice"
+    top = max(speeds.values()) if speeds else 1.0
+    probe = ", ".join("CPU %d %.2f" % (k, v / top) for k, v in speeds.items())
+    return "CPU %d%s" % (cpu, " (probe %s)" % probe if probe else "")
+
+
+def pinned(cmd, cpu):
+    """cmd run on that CPU alone (taskset), or as it is for cpu None."""
+    return cmd if cpu is None else ["taskset", "-c", str(cpu)] + list(cmd)
 
 
 class Run:

@@ -41,10 +41,11 @@ inline constexpr double kBelowOne = 1.0 - 0x1p-40;
 }
 
 // base[idx[l]] for the W lanes from scalar loads (IndexedLoad.hpp) on AVX-512, else a
-// gather. The kernel loads five of the seven second-member fields this way and gathers
-// two: the gathers then run beside the loads and shuffles of the rest (PairForceBench,
-// lammps_biaxial on the Zen 5 machine: 7.5 ns per particle-step, against 9.3 with seven
-// gathers and 12.8 with none). Same values either way.
+// gather. The kernel loads every second-member field this way. Five this way and two
+// gathers (vy, mass) had measured best once (PairForceBench, lammps_biaxial: 7.5 ns per
+// particle-step, against 9.3 with seven gathers); with the force records the gathers
+// lost: lammps_biaxial 3.11-3.12 -> 2.93-2.97 ns per listed pair, +normal_drag 2.63 ->
+// 2.30-2.35, +tangential_drag 3.52 -> 3.20-3.30 (Zen 5, one pinned core). Same values.
 [[gnu::always_inline]] inline Batch loadIndexed(const double* base, const std::int32_t* idx) {
 #if defined(__AVX512F__)
     static_assert(W == 8);
@@ -172,9 +173,9 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
     alignas(64) std::int32_t ii[W], jj[W];
 
     // Cost per block of W pairs with friction and rotation: 7 window loads of the first
-    // members, 5 fields of the second members from scalar loads and 2 gathers (without
-    // velocities: 3 window loads, 3 fields from scalar loads, no gather), ~60 flops, 2
-    // stores of history and 4 of force records.
+    // members, 7 fields of the second members from scalar loads (without velocities: 3
+    // window loads, 3 fields from scalar loads), ~60 flops, 2 stores of history and 4 of
+    // force records.
     for (std::size_t k = begin; k < end; k += W) {
         const std::size_t valid = std::min(W, end - k);
         if (valid == W) {  // full blocks gather straight from the list
@@ -207,9 +208,9 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
         constexpr bool kVelocities = E.has(kNormalDrag) || E.tangential();
         if constexpr (kVelocities) {
             const Batch vrx = first.load(in.vx) - simd::loadIndexed(in.vx, jj);
-            const Batch vry = first.load(in.vy) - simd::gather(in.vy, jj);
+            const Batch vry = first.load(in.vy) - simd::loadIndexed(in.vy, jj);
             const Batch vn = vrx * enx + vry * eny;
-            const Batch mi = first.load(in.mass), mj = simd::gather(in.mass, jj);
+            const Batch mi = first.load(in.mass), mj = simd::loadIndexed(in.mass, jj);
             const Batch meff = mi * mj / (mi + mj);
             if constexpr (E.has(kNormalDrag)) fn = fn - meff * gn * vn;
             if constexpr (E.tangential()) {

@@ -28,11 +28,11 @@ inline constexpr double kBelowOne = 1.0 - 0x1p-40;
 #if defined(__AVX512F__)
     static_assert(W == 8);
     return Batch(
-        _mm512_i32gather_pd(_mm256_load_si256(reinterpret_cast<const __m256i*>(idx)), base, 8));
+        _mm512_i32gather_pd(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(idx)), base, 8));
 #elif defined(__AVX2__)
     static_assert(W == 4);
     return Batch(
-        _mm256_i32gather_pd(base, _mm_load_si128(reinterpret_cast<const __m128i*>(idx)), 8));
+        _mm256_i32gather_pd(base, _mm_loadu_si128(reinterpret_cast<const __m128i*>(idx)), 8));
 #else
     alignas(64) double lanes[W];
     for (std::size_t l = 0; l < W; ++l) lanes[l] = base[idx[l]];
@@ -70,7 +70,7 @@ struct FirstMembers {
         // Every lane in [base, base + W), checked lane by lane: a caller's list need not
         // be sorted.
         const __m256i offset = _mm256_sub_epi32(
-            _mm256_load_si256(reinterpret_cast<const __m256i*>(ii)), _mm256_set1_epi32(base));
+            _mm256_loadu_si256(reinterpret_cast<const __m256i*>(ii)), _mm256_set1_epi32(base));
         window = _mm256_cmplt_epu32_mask(offset, _mm256_set1_epi32(static_cast<int>(W))) == 0xFF &&
                  static_cast<std::size_t>(base) + W <= particles;
         if (window) lanes = _mm512_cvtepi32_epi64(offset);
@@ -178,19 +178,21 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
     // force records.
     for (std::size_t k = begin; k < end; k += W) {
         const std::size_t valid = std::min(W, end - k);
-        if (valid == W) {  // full blocks gather straight from the list
-            std::copy_n(in.pairI + k, W, ii);
-            std::copy_n(in.pairJ + k, W, jj);
-        } else {
+        // Full blocks load their indices straight from the list; a tail repeats its last
+        // pair. (Copying full blocks to the stack as well cost ~6% of the comparison scene:
+        // the 32-bit index loads waited on forwarding from the copy's vector stores.)
+        const std::int32_t *ip = in.pairI + k, *jp = in.pairJ + k;
+        if (valid < W) {
             for (std::size_t l = 0; l < W; ++l) {
                 ii[l] = in.pairI[k + std::min(l, valid - 1)];
                 jj[l] = in.pairJ[k + std::min(l, valid - 1)];
             }
+            ip = ii, jp = jj;
         }
-        const simd::FirstMembers first(ii, in.particles);
-        const Batch xi = first.load(in.x), xj = simd::loadIndexed(in.x, jj);
-        const Batch yi = first.load(in.y), yj = simd::loadIndexed(in.y, jj);
-        const Batch ri = first.load(in.radius), rj = simd::loadIndexed(in.radius, jj);
+        const simd::FirstMembers first(ip, in.particles);
+        const Batch xi = first.load(in.x), xj = simd::loadIndexed(in.x, jp);
+        const Batch yi = first.load(in.y), yj = simd::loadIndexed(in.y, jp);
+        const Batch ri = first.load(in.radius), rj = simd::loadIndexed(in.radius, jp);
         Batch dx = xi - xj, dy = yi - yj;
         dx = dx - lx * xsimd::nearbyint(dx * invLx);
         dy = dy - ly * xsimd::nearbyint(dy * invLy);
@@ -207,16 +209,16 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
         auto slides = touch && (zero > one);  // all false
         constexpr bool kVelocities = E.has(kNormalDrag) || E.tangential();
         if constexpr (kVelocities) {
-            const Batch vrx = first.load(in.vx) - simd::loadIndexed(in.vx, jj);
-            const Batch vry = first.load(in.vy) - simd::loadIndexed(in.vy, jj);
+            const Batch vrx = first.load(in.vx) - simd::loadIndexed(in.vx, jp);
+            const Batch vry = first.load(in.vy) - simd::loadIndexed(in.vy, jp);
             const Batch vn = vrx * enx + vry * eny;
-            const Batch mi = first.load(in.mass), mj = simd::loadIndexed(in.mass, jj);
+            const Batch mi = first.load(in.mass), mj = simd::loadIndexed(in.mass, jp);
             const Batch meff = mi * mj / (mi + mj);
             if constexpr (E.has(kNormalDrag)) fn = fn - meff * gn * vn;
             if constexpr (E.tangential()) {
                 Batch wsum(0.0);
                 if constexpr (E.has(kRotation))
-                    wsum = ri * first.load(in.omega) + rj * simd::loadIndexed(in.omega, jj);
+                    wsum = ri * first.load(in.omega) + rj * simd::loadIndexed(in.omega, jp);
                 const Batch vtx = vrx - vn * enx + eny * wsum;
                 const Batch vty = vry - vn * eny - enx * wsum;
                 Batch dragx(0.0), dragy(0.0);

@@ -191,11 +191,18 @@ void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead) {
     // behind the last block it reads (ForcePassSchedule): the same bits in any order.
     const std::size_t shares = schedule_.shares();
     schedule_.beginPass();
-#pragma omp parallel num_threads(settings_.threads)
-    {
-        const auto team = static_cast<std::size_t>(omp_get_num_threads());
-        for (auto u = static_cast<std::size_t>(omp_get_thread_num()); u < shares; u += team)
+    const auto runShares = [&](std::size_t first, std::size_t team) {
+        for (std::size_t u = first; u < shares; u += team)
             schedule_.run(u, pairBlock, [&](std::size_t c) { sumFn(fa, c); });
+    };
+    // One thread runs the shares itself: entering a parallel region at every step cost
+    // ~1.5% of a one-thread run in libgomp.
+    if (settings_.threads == 1) {
+        runShares(0, 1);
+    } else {
+#pragma omp parallel num_threads(settings_.threads)
+        runShares(static_cast<std::size_t>(omp_get_thread_num()),
+                  static_cast<std::size_t>(omp_get_num_threads()));
     }
     sums_ = PairBlockSums{};
     for (const auto& s : blockSums_) sums_ += s;
@@ -226,10 +233,15 @@ void Engine::step(std::int64_t count) {
         pendingScale_ = {1.0, 1.0};
         const auto kd = kernels_.kickDrift;
         double maxDisp2 = 0.0;
+        const auto drift = [&](std::size_t b) {
+            return kd(ka, b * kDriftBlock, std::min(n, (b + 1) * kDriftBlock));
+        };
+        if (settings_.threads == 1) {  // as in computeForces: no parallel region
+            for (std::size_t b = 0; b < np; ++b) maxDisp2 = std::max(maxDisp2, drift(b));
+        } else {
 #pragma omp parallel for schedule(static) num_threads(settings_.threads) reduction(max : maxDisp2)
-        for (std::size_t b = 0; b < np; ++b)
-            maxDisp2 =
-                std::max(maxDisp2, kd(ka, b * kDriftBlock, std::min(n, (b + 1) * kDriftBlock)));
+            for (std::size_t b = 0; b < np; ++b) maxDisp2 = std::max(maxDisp2, drift(b));
+        }
         // Positions and build positions move together under the box map, so the
         // displacement is the non-affine part; the affine change of a listed separation
         // is bounded by the box strain since the build times the list range.

@@ -195,8 +195,9 @@ void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead) {
         for (std::size_t u = first; u < shares; u += team)
             schedule_.run(u, pairBlock, [&](std::size_t c) { sumFn(fa, c); });
     };
-    // One thread runs the shares itself: entering a parallel region at every step cost
-    // ~1.5% of a one-thread run in libgomp.
+    // One thread runs the shares itself: entering the two parallel regions of a step cost
+    // ~6% of the comparison scene on one thread (in libgomp and the kernel's interrupt
+    // handling).
     if (settings_.threads == 1) {
         runShares(0, 1);
     } else {

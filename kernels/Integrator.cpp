@@ -103,17 +103,6 @@ double kickDriftLoop(const KickDriftArgs& a, std::size_t begin, std::size_t end)
     return maxTail;
 }
 
-// Bit l of `bits` (l < 8) copied to bits 2l and 2l + 1.
-inline std::uint32_t spreadBitPairs(std::uint32_t bits) {
-#if defined(__BMI2__)
-    return _pdep_u32(bits, 0x5555u) * 3u;
-#else
-    std::uint32_t spread = 0;
-    for (unsigned l = 0; l < 8; ++l) spread |= ((bits >> l) & 1u) * (3u << (2 * l));
-    return spread;
-#endif
-}
-
 // Sums the pair forces of particles [begin, end) (begin a multiple of 8) from the gather
 // table into fx, fy and (with rotation) tq, particle i at [i - begin], a first member
 // adding its pair's force and a second member subtracting it. Lanes run the same adds in
@@ -121,7 +110,11 @@ inline std::uint32_t spreadBitPairs(std::uint32_t bits) {
 //
 // On AVX-512 a slot of a block is 8 record loads (ForceRecord.hpp), two particles' records
 // to a vector, added up as they are; the sums are transposed into fx, fy, tq once per
-// block. The three-array layout before took 24 scalar loads and 21 shuffles per slot.
+// block. The three-array layout before took 24 scalar loads and 21 shuffles per slot. The
+// second members' signs come from the entries by a permutation and one ternary-logic
+// operation per vector: through mask registers (pdep, shifts, kmov) SumForcesAndKick took
+// 5.22-5.29 ns per particle instead of 4.55-4.70, the compare scene 1.67-1.75 s instead of
+// 1.60-1.64.
 template <bool Rotation>
 void sumGatheredForces(const ForceSumArgs& a, std::size_t begin, std::size_t end, double* fx,
                        double* fy, double* tq) {
@@ -134,7 +127,17 @@ void sumGatheredForces(const ForceSumArgs& a, std::size_t begin, std::size_t end
         static_assert(L == 8 && R == 4, "two records per __m512d, four per block");
         // Sums of the records of particles (0, 2), (1, 3), (4, 6) and (5, 7).
         __m512d z02 = _mm512_setzero_pd(), z13 = z02, z46 = z02, z57 = z02;
-        const __m512d signBit = _mm512_castsi512_pd(_mm512_set1_epi64(INT64_MIN));
+        // The sign bits of the fx and fy lanes of a two-record vector (qwords 0, 1, 4, 5).
+        const __m512i signs =
+            _mm512_setr_epi64(INT64_MIN, INT64_MIN, 0, 0, INT64_MIN, INT64_MIN, 0, 0);
+        // Per two-record vector, which entry each dword takes: the first particle's on the
+        // high halves of qwords 0-3, the second's on those of 4-7, so that an entry's sign
+        // bit lands on its record's sign bits.
+        const auto spread = [](int p0, int p1) {
+            return _mm512_setr_epi32(0, p0, 0, p0, 0, p0, 0, p0, 0, p1, 0, p1, 0, p1, 0, p1);
+        };
+        const __m512i at02 = spread(0, 2), at13 = spread(1, 3), at46 = spread(4, 6),
+                      at57 = spread(5, 7);
         const double* records = a.pairForce;
         for (std::size_t s = s0; s < s1; ++s) {
             const std::int32_t* e = a.gatherSlots + L * s;
@@ -145,19 +148,20 @@ void sumGatheredForces(const ForceSumArgs& a, std::size_t begin, std::size_t end
                 return _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(at(l0))),
                                           _mm256_load_pd(at(l1)), 1);
             };
-            // Bits 2l and 2l + 1 set when particle l is the pair's second member: its fx and
-            // fy lanes flip sign (the torque term does not).
-            const auto second = static_cast<std::uint32_t>(
-                _mm256_movepi32_mask(_mm256_load_si256(reinterpret_cast<const __m256i*>(e))));
-            const std::uint32_t flip = spreadBitPairs(second);
-            const auto add = [&](__m512d sum, __m512d v, std::uint32_t bits) {
-                const auto m = static_cast<__mmask8>(bits & 0x33u);
-                return _mm512_add_pd(sum, _mm512_mask_xor_pd(v, m, v, signBit));
+            // A second member's fx and fy flip sign (the torque term does not): the entry's
+            // sign bit moved onto them, v ^ (flip & signs) in one ternary-logic operation
+            // (0x78: a ^ (b & c)).
+            const __m512i entries =
+                _mm512_castsi256_si512(_mm256_load_si256(reinterpret_cast<const __m256i*>(e)));
+            const auto add = [&](__m512d sum, __m512d v, __m512i where) {
+                const __m512i flip = _mm512_permutexvar_epi32(where, entries);
+                return _mm512_add_pd(sum, _mm512_castsi512_pd(_mm512_ternarylogic_epi64(
+                                              _mm512_castpd_si512(v), flip, signs, 0x78)));
             };
-            z02 = add(z02, two(0, 2), flip);
-            z13 = add(z13, two(1, 3), flip >> 2);
-            z46 = add(z46, two(4, 6), flip >> 8);
-            z57 = add(z57, two(5, 7), flip >> 10);
+            z02 = add(z02, two(0, 2), at02);
+            z13 = add(z13, two(1, 3), at13);
+            z46 = add(z46, two(4, 6), at46);
+            z57 = add(z57, two(5, 7), at57);
         }
         const __m512d t0 = _mm512_unpacklo_pd(z02, z13);  // fx0 fx1 | tq0 tq1 | fx2 fx3 | ..
         const __m512d t1 = _mm512_unpackhi_pd(z02, z13);  // fy0 fy1 | 0 0 | fy2 fy3 | ..

@@ -124,7 +124,7 @@ void Engine::sizePairScratch() {
     // One record per pair of the slots, then the padding's: zeros.
     const std::size_t records = schedule_.slotCount() * kPairBlock + 1;
     pairForce_.resize(force_record::kDoubles * records);
-    force_record::store(pairForce_.data() + force_record::kDoubles * (records - 1), 0.0, 0.0, 0.0);
+    force_record::store(force_record::at(pairForce_.data(), records - 1), 0.0, 0.0, 0.0);
 }
 
 void Engine::releaseScratch() {
@@ -155,7 +155,7 @@ void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead) {
         const std::size_t begin = b * kPairBlock, end = std::min(pairs, begin + kPairBlock);
         PairOutputs at = out;  // this block's forces go to its slot
         const std::size_t slot = static_cast<std::size_t>(slots[b]) * kPairBlock;
-        at.force += force_record::kDoubles * slot;
+        at.force = force_record::at(at.force, slot);
         at.forceBase = begin;
         if (pairKernel)
             pairKernel(cp, in, at, begin, end, updateHistory, blockSums_[b]);

@@ -17,6 +17,14 @@ namespace grains::force_record {
 inline constexpr std::size_t kDoubles = 4;  // fx, fy, tq, 0
 inline constexpr std::size_t kFx = 0, kFy = 1, kTq = 2;
 
+// Record k of a record array.
+inline double* at(double* records, std::size_t k) {
+    return records + kDoubles * k;
+}
+inline const double* at(const double* records, std::size_t k) {
+    return records + kDoubles * k;
+}
+
 inline void store(double* record, double fx, double fy, double tq) {
     record[kFx] = fx;
     record[kFy] = fy;
@@ -76,8 +84,7 @@ template <class Batch>
     fx.store_aligned(x);
     fy.store_aligned(y);
     tq.store_aligned(t);
-    for (std::size_t l = 0; l < std::min(valid, W); ++l)
-        store(records + kDoubles * l, x[l], y[l], t[l]);
+    for (std::size_t l = 0; l < std::min(valid, W); ++l) store(at(records, l), x[l], y[l], t[l]);
 }
 
 }  // namespace grains::force_record

@@ -142,7 +142,8 @@ void sumGatheredForces(const ForceSumArgs& a, std::size_t begin, std::size_t end
         for (std::size_t s = s0; s < s1; ++s) {
             const std::int32_t* e = a.gatherSlots + L * s;
             const auto at = [&](std::size_t l) {
-                return records + R * static_cast<std::uint32_t>(e[l] & gather_table::kPairIndex);
+                return force_record::at(
+                    records, static_cast<std::uint32_t>(e[l] & gather_table::kPairIndex));
             };
             const auto two = [&](std::size_t l0, std::size_t l1) {
                 return _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(at(l0))),
@@ -177,8 +178,8 @@ void sumGatheredForces(const ForceSumArgs& a, std::size_t begin, std::size_t end
             double sx = 0.0, sy = 0.0, st = 0.0;
             for (std::size_t s = s0; s < s1; ++s) {
                 const std::int32_t entry = a.gatherSlots[L * s + l];
-                const double* record =
-                    a.pairForce + R * static_cast<std::size_t>(entry & gather_table::kPairIndex);
+                const double* record = force_record::at(
+                    a.pairForce, static_cast<std::size_t>(entry & gather_table::kPairIndex));
                 if (entry < 0) {
                     sx -= record[force_record::kFx];
                     sy -= record[force_record::kFy];

@@ -13,7 +13,7 @@ void pairForcesReference(EffectSet e, const ContactParams& cp, const PairInputs&
     const bool friction = e.has(kFriction), tdrag = e.has(kTangentialDrag);
     const bool projected = e.has(kProjectedHistory), totalCap = e.has(kTotalCoulomb);
     const auto record = [&](std::size_t k) {
-        return out.force + force_record::kDoubles * (k - out.forceBase);
+        return force_record::at(out.force, k - out.forceBase);
     };
     for (std::size_t k = begin; k < end; ++k) {
         const std::size_t i = static_cast<std::size_t>(in.pairI[k]);

@@ -297,8 +297,8 @@ void pairForcesSimd(const ContactParams& cp, const PairInputs& in, const PairOut
         }
         const Batch fx = xsimd::select(touch, fn * enx + ftx, zero);
         const Batch fy = xsimd::select(touch, fn * eny + fty, zero);
-        force_record::storeBatches(out.force + force_record::kDoubles * (k - out.forceBase), valid,
-                                   fx, fy, tq);
+        force_record::storeBatches(force_record::at(out.force, k - out.forceBase), valid, fx, fy,
+                                   tq);
         if (valid == W) {
             sWxx = sWxx + dx * fx;
             sWyy = sWyy + dy * fy;

@@ -192,8 +192,8 @@ void pairForcesSimdFloat(const ContactParams& cp, const PairInputs& in, const Pa
         const auto touchD = simdf::widenMask(touch);
         const DBatch fx = xsimd::select(touchD, widen(fn * enx + ftx), dzero);
         const DBatch fy = xsimd::select(touchD, widen(fn * eny + fty), dzero);
-        force_record::storeBatches(out.force + force_record::kDoubles * (k - out.forceBase), valid,
-                                   fx, fy, tq);
+        force_record::storeBatches(force_record::at(out.force, k - out.forceBase), valid, fx, fy,
+                                   tq);
         alignas(64) double laneValid[W];
         for (std::size_t l = 0; l < W; ++l) laneValid[l] = l < valid ? 1.0 : 0.0;
         const DBatch vmask = DBatch::load_aligned(laneValid);

@@ -105,9 +105,9 @@ struct Result {
     explicit Result(const FloatScene& s)
         : force(force_record::kDoubles * s.pairs(), -7.0), h0(s.h0), h1(s.pairs()) {}
     PairOutputs outputs() { return PairOutputs{force.data(), h0.data(), h1.data()}; }
-    double fx(std::size_t k) const { return force[force_record::kDoubles * k + force_record::kFx]; }
-    double fy(std::size_t k) const { return force[force_record::kDoubles * k + force_record::kFy]; }
-    double tq(std::size_t k) const { return force[force_record::kDoubles * k + force_record::kTq]; }
+    double fx(std::size_t k) const { return force_record::at(force.data(), k)[force_record::kFx]; }
+    double fy(std::size_t k) const { return force_record::at(force.data(), k)[force_record::kFy]; }
+    double tq(std::size_t k) const { return force_record::at(force.data(), k)[force_record::kTq]; }
 };
 
 std::string setName(const ::testing::TestParamInfo<std::uint32_t>& info) {

@@ -150,9 +150,9 @@ struct PairResult {
     explicit PairResult(const PairScene& s, double sentinel = 0.0)
         : force(force_record::kDoubles * s.pairs(), sentinel), h0(s.h0), h1(s.h1) {}
     PairOutputs outputs() { return PairOutputs{force.data(), h0.data(), h1.data()}; }
-    double fx(std::size_t k) const { return force[force_record::kDoubles * k + force_record::kFx]; }
-    double fy(std::size_t k) const { return force[force_record::kDoubles * k + force_record::kFy]; }
-    double tq(std::size_t k) const { return force[force_record::kDoubles * k + force_record::kTq]; }
+    double fx(std::size_t k) const { return force_record::at(force.data(), k)[force_record::kFx]; }
+    double fy(std::size_t k) const { return force_record::at(force.data(), k)[force_record::kFy]; }
+    double tq(std::size_t k) const { return force_record::at(force.data(), k)[force_record::kTq]; }
     bool recordIs(std::size_t k, double value) const {
         return std::all_of(
             force.begin() + static_cast<std::ptrdiff_t>(force_record::kDoubles * k),

@@ -1,12 +1,11 @@
 #include "core/Engine.hpp"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 #include "core/Error.hpp"
+#include "core/ThreadTeam.hpp"
 #include "kernels/ForceRecord.hpp"
 #include "kernels/PairForceReference.hpp"
 
@@ -80,8 +79,7 @@ void Engine::rebuildList() {
                        " is smaller than twice the list range " + std::to_string(listRange) +
                        " (2 R_max + skin): a disk would meet its own periodic image; likely "
                        "cause: a strain too large for this few particles");
-#pragma omp parallel for schedule(static) num_threads(settings_.threads)
-    for (std::size_t i = 0; i < n; ++i) {  // elementwise: any split gives the same bits
+    parallelFor(settings_.threads, n, [&](std::size_t i) {  // elementwise: any split
         const double sx = std::floor(p_.x[i] / box_.lx), sy = std::floor(p_.y[i] / box_.ly);
         if (sx != 0.0) {
             p_.x[i] -= sx * box_.lx;
@@ -94,7 +92,7 @@ void Engine::rebuildList() {
         // Rounding can land exactly on the upper edge.
         if (p_.x[i] >= box_.lx) p_.x[i] = 0.0, ++p_.imageX[i];
         if (p_.y[i] >= box_.ly) p_.y[i] = 0.0, ++p_.imageY[i];
-    }
+    });
     // The pair-force slots stay: a few blocks' worth (ForcePassSchedule), not worth a
     // release and a fresh allocation (page faults) at every rebuild.
     const bool sortDue = settings_.sortEvery > 0 &&
@@ -107,8 +105,8 @@ void Engine::rebuildList() {
         sortGrid_.release();
     }
     list_.build(p_, box_, settings_.skin, settings_.threads);
-#pragma omp parallel for schedule(static) num_threads(settings_.threads)
-    for (std::size_t i = 0; i < n; ++i) p_.xBuild[i] = p_.x[i], p_.yBuild[i] = p_.y[i];
+    parallelFor(settings_.threads, n,
+                [&](std::size_t i) { p_.xBuild[i] = p_.x[i], p_.yBuild[i] = p_.y[i]; });
     boxAtBuild_ = box_;
     planForcePass();
 }
@@ -191,20 +189,12 @@ void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead) {
     // behind the last block it reads (ForcePassSchedule): the same bits in any order.
     const std::size_t shares = schedule_.shares();
     schedule_.beginPass();
-    const auto runShares = [&](std::size_t first, std::size_t team) {
+    // (One thread runs its shares in place, ThreadTeam.hpp: the two parallel regions of a
+    // step had cost ~6% of the comparison scene on one thread.)
+    inTeam(settings_.threads, [&](std::size_t first, std::size_t team, auto&&) {
         for (std::size_t u = first; u < shares; u += team)
             schedule_.run(u, pairBlock, [&](std::size_t c) { sumFn(fa, c); });
-    };
-    // One thread runs the shares itself: entering the two parallel regions of a step cost
-    // ~6% of the comparison scene on one thread (in libgomp and the kernel's interrupt
-    // handling).
-    if (settings_.threads == 1) {
-        runShares(0, 1);
-    } else {
-#pragma omp parallel num_threads(settings_.threads)
-        runShares(static_cast<std::size_t>(omp_get_thread_num()),
-                  static_cast<std::size_t>(omp_get_num_threads()));
-    }
+    });
     sums_ = PairBlockSums{};
     for (const auto& s : blockSums_) sums_ += s;
 }
@@ -233,16 +223,9 @@ void Engine::step(std::int64_t count) {
                                velocitiesAhead_};
         pendingScale_ = {1.0, 1.0};
         const auto kd = kernels_.kickDrift;
-        double maxDisp2 = 0.0;
-        const auto drift = [&](std::size_t b) {
+        const double maxDisp2 = parallelMax(settings_.threads, np, [&](std::size_t b) {
             return kd(ka, b * kDriftBlock, std::min(n, (b + 1) * kDriftBlock));
-        };
-        if (settings_.threads == 1) {  // as in computeForces: no parallel region
-            for (std::size_t b = 0; b < np; ++b) maxDisp2 = std::max(maxDisp2, drift(b));
-        } else {
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) reduction(max : maxDisp2)
-            for (std::size_t b = 0; b < np; ++b) maxDisp2 = std::max(maxDisp2, drift(b));
-        }
+        });
         // Positions and build positions move together under the box map, so the
         // displacement is the non-affine part; the affine change of a listed separation
         // is bounded by the box strain since the build times the list range.
@@ -270,14 +253,14 @@ void Engine::scalePositions(double fx, double fy) {
     const std::size_t n = p_.size(), blocks = blocksOf(n, kDriftBlock);
     // Both axes in one parallel pass, elementwise (exact for any split) and the same
     // products as kickDrift's deferred remap.
-#pragma omp parallel for schedule(static) num_threads(settings_.threads)
-    for (std::size_t b = 0; b < blocks; ++b)
+    parallelFor(settings_.threads, blocks, [&](std::size_t b) {
         for (std::size_t i = b * kDriftBlock; i < std::min(n, (b + 1) * kDriftBlock); ++i) {
             x[i] *= fx;
             xb[i] *= fx;
             y[i] *= fy;
             yb[i] *= fy;
         }
+    });
 }
 
 double Engine::kineticNormalStress(int axis) const {

@@ -6,6 +6,8 @@
 #include <bit>
 #include <cmath>
 
+#include "core/ThreadTeam.hpp"
+
 namespace grains {
 
 namespace {
@@ -39,13 +41,12 @@ PartnerSearch::PartnerSearch(const ParticleStore& p, const Box& box, double skin
     storage.resize(3 * n_);
     double* const xs = storage.data();
     double *const ys = xs + n_, *const rs = ys + n_;
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::size_t m = 0; m < n_; ++m) {
+    parallelFor(threads, n_, [&](std::size_t m) {
         const auto j = static_cast<std::size_t>(members[m]);
         xs[m] = x_[j];
         ys[m] = y_[j];
         rs[m] = r_[j];
-    }
+    });
     memberX_ = xs, memberY_ = ys, memberR_ = rs;
 }
 

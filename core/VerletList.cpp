@@ -1,7 +1,6 @@
 #include "core/VerletList.hpp"
 
 #include <immintrin.h>
-#include <omp.h>
 
 #include <algorithm>
 #include <bit>
@@ -10,6 +9,7 @@
 #include <vector>
 
 #include "core/PartnerSearch.hpp"
+#include "core/ThreadTeam.hpp"
 
 namespace grains {
 
@@ -33,9 +33,7 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     // The gather table is rebuilt below: free it first, so that the peak of a build (old
     // and new pairs with their history alive together) does not also hold it.
     releaseGatherTable();
-    double rmax = 0.0;
-#pragma omp parallel for schedule(static) num_threads(threads) reduction(max : rmax)
-    for (std::size_t i = 0; i < n; ++i) rmax = std::max(rmax, p.radius[i]);
+    const double rmax = parallelMax(threads, n, [&](std::size_t i) { return p.radius[i]; });
     usedCells_ = grid_.bin(p.x.data(), p.y.data(), n, box, 2.0 * rmax + skin);
 
     // One search: the rows are split evenly over the threads, each appends its rows'
@@ -48,10 +46,7 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     {  // the search copies particle fields into the spare storage, which the merge takes
         const PartnerSearch search(p, box, skin, usedCells_ ? &grid_ : nullptr, threads,
                                    spare_.history[0]);
-#pragma omp parallel num_threads(threads)
-        {
-            const auto team = static_cast<std::size_t>(omp_get_num_threads());
-            const auto t = static_cast<std::size_t>(omp_get_thread_num());
+        inTeam(threads, [&](std::size_t t, std::size_t team, auto&& serial) {
             const std::size_t i0 = n * t / team, i1 = n * (t + 1) / team;
             // On this thread's stack: a search resizes its buffer twice per row, and buffers
             // side by side in one array shared their cache line, which two threads then
@@ -64,15 +59,13 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
             mine.reserve(expected + expected / 4);
             prefaultForWrite(mine, expected);
             search.rows(i0, i1, mine, newRowStart.data() + 1);
-#pragma omp barrier
-#pragma omp single
-            {
+            serial([&] {
                 for (std::size_t i = 0; i < n; ++i) newRowStart[i + 1] += newRowStart[i];
                 newJ.resize(static_cast<std::size_t>(newRowStart[n]));
                 prefaultForWrite(newJ, newJ.size());
-            }  // the implied barrier
+            });
             std::copy(mine.begin(), mine.end(), newJ.begin() + newRowStart[i0]);
-        }
+        });
     }
     const std::size_t pairs = newJ.size();
 
@@ -96,10 +89,10 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     // The first members follow from the row starts; filled once the old list is freed.
     pairI.resize(pairs);
     prefaultForWrite(pairI, pairs);
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::size_t i = 0; i < n; ++i)
+    parallelFor(threads, n, [&](std::size_t i) {
         std::fill(pairI.begin() + rowStart[i], pairI.begin() + rowStart[i + 1],
                   static_cast<std::int32_t>(i));
+    });
     buildGatherTable(n, threads);
     ++builds_;
 }
@@ -132,8 +125,7 @@ void VerletList::mergeHistory(const AlignedBuffer<std::int32_t>& oldI,
     // old list is sorted by key too), then walks both lists in step.
     constexpr std::size_t kRows = 4096;
     const std::size_t blocks = (n + kRows - 1) / kRows;
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::size_t b = 0; b < blocks; ++b) {
+    parallelFor(threads, blocks, [&](std::size_t b) {
         const std::size_t i0 = b * kRows, i1 = std::min(n, i0 + kRows);
         std::size_t o = 0;
         if (carry0) {
@@ -163,7 +155,7 @@ void VerletList::mergeHistory(const AlignedBuffer<std::int32_t>& oldI,
                 if (historyComponents_ >= 2) history1[k] = h1;
             }
         }
-    }
+    });
 }
 
 std::size_t VerletList::forceChunkSize(std::size_t n) {
@@ -190,9 +182,9 @@ void VerletList::buildGatherTable(std::size_t n, int threads) {
         }
     };
     std::vector<std::int32_t> crossings(chunks * chunks, 0);
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::size_t c = 0; c < chunks; ++c)
+    parallelFor(threads, chunks, [&](std::size_t c) {
         forEachCrossing(c, [&](std::size_t, std::size_t d) { ++crossings[c * chunks + d]; });
+    });
     std::vector<std::int32_t> inboundStart(chunks + 1);
     std::int32_t total = 0;
     for (std::size_t d = 0; d < chunks; ++d) {
@@ -205,12 +197,12 @@ void VerletList::buildGatherTable(std::size_t n, int threads) {
     }
     inboundStart[chunks] = total;
     std::vector<std::int32_t> inbound(static_cast<std::size_t>(total));
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::size_t c = 0; c < chunks; ++c)
+    parallelFor(threads, chunks, [&](std::size_t c) {
         forEachCrossing(c, [&](std::size_t k, std::size_t d) {
             inbound[static_cast<std::size_t>(crossings[c * chunks + d]++)] =
                 static_cast<std::int32_t>(k);
         });
+    });
 
     // The pairs chunk c's particles sum as second members, in pair order: the crossings
     // (from earlier rows) and then its own rows' pairs.
@@ -232,8 +224,7 @@ void VerletList::buildGatherTable(std::size_t n, int threads) {
     prefaultForWrite(cursor, n);
     gatherStart.resize(blocks + 1);
     gatherStart[0] = 0;
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::size_t c = 0; c < chunks; ++c) {
+    parallelFor(threads, chunks, [&](std::size_t c) {
         const std::size_t begin = c * size, end = std::min(n, begin + size);
         for (std::size_t i = begin; i < end; ++i) cursor[i] = rowStart[i + 1] - rowStart[i];
         forEachInbound(c, [&](std::size_t, std::size_t j) { ++cursor[j]; });
@@ -243,13 +234,12 @@ void VerletList::buildGatherTable(std::size_t n, int threads) {
                 busiest = std::max(busiest, cursor[i]);
             gatherStart[b + 1] = busiest;
         }
-    }
+    });
     for (std::size_t b = 0; b < blocks; ++b) gatherStart[b + 1] += gatherStart[b];
     gatherSlots.resize(L * static_cast<std::size_t>(gatherStart[blocks]));
     prefaultForWrite(gatherSlots, gatherSlots.size());
     chunkBlocks.resize(chunks);
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::size_t c = 0; c < chunks; ++c) {
+    parallelFor(threads, chunks, [&](std::size_t c) {
         const std::size_t begin = c * size, end = std::min(n, begin + size);
         std::fill(
             gatherSlots.begin() + static_cast<std::ptrdiff_t>(L) * gatherStart[begin / L],
@@ -278,7 +268,7 @@ void VerletList::buildGatherTable(std::size_t n, int threads) {
             if (k < own0) need(k);
         });
         for (std::size_t k = own0; k < own1; k = (k / kPairBlock + 1) * kPairBlock) need(k);
-    }
+    });
 }
 
 void VerletList::releaseGatherTable() {
@@ -316,8 +306,8 @@ void VerletList::placePairForces(std::span<const std::int32_t> blockSlots, std::
     const __m512i index = _mm512_set1_epi32(gather_table::kPairIndex);
     const __m512i second = _mm512_set1_epi32(kSecondMember);
     const __m512i within = _mm512_set1_epi32(kBlock - 1);
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::size_t e = 0; e < whole; e += kV) {
+    parallelFor(threads, whole / kV, [&](std::size_t v) {
+        const std::size_t e = v * kV;
         const __m512i entry = _mm512_load_si512(gatherSlots.data() + e);
         const __m512i k = _mm512_and_si512(entry, index);
         const __mmask16 pair = _mm512_cmpneq_epi32_mask(k, pairsV);  // the padding reads none
@@ -327,11 +317,10 @@ void VerletList::placePairForces(std::span<const std::int32_t> blockSlots, std::
             _mm512_add_epi32(_mm512_slli_epi32(slot, kShift), _mm512_and_si512(k, within)),
             _mm512_and_si512(entry, second));
         _mm512_store_si512(gatherSlots.data() + e, _mm512_mask_blend_epi32(pair, paddingV, placed));
-    }
+    });
     for (std::size_t e = whole; e < entries; ++e) gatherSlots[e] = place(gatherSlots[e]);
 #else
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::size_t e = 0; e < entries; ++e) gatherSlots[e] = place(gatherSlots[e]);
+    parallelFor(threads, entries, [&](std::size_t e) { gatherSlots[e] = place(gatherSlots[e]); });
 #endif
 }
 

@@ -118,13 +118,14 @@ double kickDriftLoop(const KickDriftArgs& a, std::size_t begin, std::size_t end)
 template <bool Rotation>
 void sumGatheredForces(const ForceSumArgs& a, std::size_t begin, std::size_t end, double* fx,
                        double* fy, double* tq) {
-    constexpr std::size_t L = gather_table::kLanes, R = force_record::kDoubles;
+    constexpr std::size_t L = gather_table::kLanes;
     for (std::size_t b = begin / L; b * L < end; ++b) {
         const std::size_t first = b * L, lanes = std::min(L, end - first), to = first - begin;
         const auto s0 = static_cast<std::size_t>(a.gatherStart[b]);
         const auto s1 = static_cast<std::size_t>(a.gatherStart[b + 1]);
 #if defined(__AVX512F__) && defined(__AVX512DQ__) && defined(__AVX512VL__)
-        static_assert(L == 8 && R == 4, "two records per __m512d, four per block");
+        static_assert(L == 8 && force_record::kDoubles == 4,
+                      "two records per __m512d, four per block");
         // Sums of the records of particles (0, 2), (1, 3), (4, 6) and (5, 7).
         __m512d z02 = _mm512_setzero_pd(), z13 = z02, z46 = z02, z57 = z02;
         // The sign bits of the fx and fy lanes of a two-record vector (qwords 0, 1, 4, 5).

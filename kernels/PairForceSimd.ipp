@@ -122,7 +122,8 @@ std::uint64_t laneMask(const Mask& m) {
 #if defined(__AVX512F__)
     return static_cast<__mmask8>(m);
 #elif defined(__AVX2__)
-    return static_cast<std::uint64_t>(_mm256_movemask_pd(Batch(m)));
+    // The mask's own register (all-ones lanes): Batch(m) would be 1.0 / 0.0, no sign bits.
+    return static_cast<std::uint64_t>(_mm256_movemask_pd(m));
 #else
     alignas(64) double lanes[W];
     xsimd::select(m, Batch(1.0), Batch(0.0)).store_aligned(lanes);

@@ -7,6 +7,13 @@ scripts/install-deps.sh
 scripts/check-format.sh
 scripts/build.sh
 ctest --preset release -j "$(nproc)"
+# The tree of an AVX2 machine without AVX-512 (x86-64-v3): the kernels' and the force
+# sum's AVX2 paths, which the native build of an AVX-512 machine never compiles (they had
+# counted no contacts at all, unnoticed). Unit and regression tests; the regression suite
+# then compares statistics, not bits.
+cmake --preset portable-avx2 > /dev/null
+cmake --build --preset portable-avx2 -j "$(nproc)" --target grains grains_tests
+ctest --preset portable-avx2 -j "$(nproc)"
 # AddressSanitizer + UndefinedBehaviorSanitizer build: the unit tests without the labels
 # slow, lammps and regression (its golden scenes take minutes at -O0 with ASan; not via
 # --preset, whose label filter wins over -LE), then the

@@ -154,10 +154,9 @@ struct PairResult {
     double fy(std::size_t k) const { return force_record::at(force.data(), k)[force_record::kFy]; }
     double tq(std::size_t k) const { return force_record::at(force.data(), k)[force_record::kTq]; }
     bool recordIs(std::size_t k, double value) const {
-        return std::all_of(
-            force.begin() + static_cast<std::ptrdiff_t>(force_record::kDoubles * k),
-            force.begin() + static_cast<std::ptrdiff_t>(force_record::kDoubles * (k + 1)),
-            [value](double v) { return v == value; });
+        const double* record = force_record::at(force.data(), k);
+        return std::all_of(record, record + force_record::kDoubles,
+                           [value](double v) { return v == value; });
     }
 };
 

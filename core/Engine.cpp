@@ -1,6 +1,7 @@
 #include "core/Engine.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
@@ -13,13 +14,16 @@ namespace grains {
 
 namespace {
 constexpr std::size_t kParticleBlock = 4096;  // fixed blocks: thread-count-independent sums
-// Work shares of the elementwise passes (kick-drift, box scaling). Their only reduction is
-// a max, exact in any order, so the size only balances threads: 4096-particle blocks
-// split N = 6,400 as 64:36.
-constexpr std::size_t kDriftBlock = 512;
+// Work shares of the box scaling, elementwise: the size only balances threads (4096-particle
+// blocks split N = 6,400 as 64:36).
+constexpr std::size_t kScaleBlock = 512;
 
 std::size_t blocksOf(std::size_t n, std::size_t block) {
     return (n + block - 1) / block;
+}
+
+double secondsSince(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 int historyComponentsFor(EffectSet e) {
@@ -29,7 +33,10 @@ int historyComponentsFor(EffectSet e) {
 }  // namespace
 
 Engine::Engine(ParticleStore particles, Box box, const EngineSettings& settings)
-    : p_(std::move(particles)), box_(box), settings_(settings) {
+    : p_(std::move(particles)),
+      box_(box),
+      settings_(settings),
+      balancer_(static_cast<std::size_t>(std::max(1, settings.threads))) {
     if (p_.size() < 2) throw InputError("a scene needs at least 2 particles");
     for (std::size_t i = 0; i < p_.size(); ++i) rmax_ = std::max(rmax_, p_.radius[i]);
     const double listRange = 2.0 * rmax_ + settings_.skin;
@@ -60,6 +67,7 @@ void Engine::setAxisControl(int axis, AxisControl control) {
 
 void Engine::refreshForces() {
     computeForces(false, false);
+    balancer_.discardPass();
 }
 
 double Engine::stableTimeStep() const {
@@ -112,8 +120,8 @@ void Engine::rebuildList() {
 }
 
 void Engine::planForcePass() {
-    schedule_.plan(list_.chunkBlocks, blocksOf(list_.pairCount(), kPairBlock),
-                   static_cast<std::size_t>(settings_.threads));
+    split_ = balancer_.split(list_.forceChunkCount());
+    schedule_.plan(list_.chunkBlocks, blocksOf(list_.pairCount(), kPairBlock), split_);
     list_.placePairForces(schedule_.blockSlots(), schedule_.slotCount(), settings_.threads);
     sizePairScratch();
 }
@@ -185,15 +193,22 @@ void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead) {
                           kickAhead,
                           chunkKinetic_.data()};
     const auto sumFn = kernels_.sumForcesAndKick;
-    // Each thread computes an even share of the pair blocks and sums each chunk right
-    // behind the last block it reads (ForcePassSchedule): the same bits in any order.
-    const std::size_t shares = schedule_.shares();
+    // Thread t computes the pair blocks of its share of the chunks (split_) and sums each
+    // chunk right behind the last block it reads (ForcePassSchedule): the same bits in any
+    // order. (One thread runs in place, ThreadTeam.hpp: the two parallel regions of a step
+    // had cost ~6% of the comparison scene on one thread.)
     schedule_.beginPass();
-    // (One thread runs its shares in place, ThreadTeam.hpp: the two parallel regions of a
-    // step had cost ~6% of the comparison scene on one thread.)
+    const std::size_t shares = schedule_.shares();
     inTeam(settings_.threads, [&](std::size_t first, std::size_t team, auto&&) {
-        for (std::size_t u = first; u < shares; u += team)
+        for (std::size_t u = first; u < shares; u += team) {
+            if (shares == 1) {
+                schedule_.run(u, pairBlock, [&](std::size_t c) { sumFn(fa, c); });
+                continue;
+            }
+            const auto start = std::chrono::steady_clock::now();
             schedule_.run(u, pairBlock, [&](std::size_t c) { sumFn(fa, c); });
+            balancer_.addBusy(u, secondsSince(start));
+        }
     });
     sums_ = PairBlockSums{};
     for (const auto& s : blockSums_) sums_ += s;
@@ -201,7 +216,6 @@ void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead) {
 
 void Engine::step(std::int64_t count) {
     const std::size_t n = p_.size();
-    const std::size_t np = blocksOf(n, kDriftBlock);
     const double listRange = 2.0 * rmax_ + settings_.skin;
     for (std::int64_t s = 0; s < count; ++s) {
         const KickDriftArgs ka{p_.x.data(),
@@ -222,10 +236,7 @@ void Engine::step(std::int64_t count) {
                                pendingScale_[1],
                                velocitiesAhead_};
         pendingScale_ = {1.0, 1.0};
-        const auto kd = kernels_.kickDrift;
-        const double maxDisp2 = parallelMax(settings_.threads, np, [&](std::size_t b) {
-            return kd(ka, b * kDriftBlock, std::min(n, (b + 1) * kDriftBlock));
-        });
+        const double maxDisp2 = drift(ka);
         // Positions and build positions move together under the box map, so the
         // displacement is the non-affine part; the affine change of a listed separation
         // is bounded by the box strain since the build times the list range.
@@ -236,6 +247,7 @@ void Engine::step(std::int64_t count) {
         // the last step leaves them at the full step.
         velocitiesAhead_ = s + 1 < count;
         computeForces(true, true, velocitiesAhead_);
+        if (balancer_.endPass(split_)) planForcePassAgain();
         ++step_;
         time_ += settings_.contact.dt;
         applyBoxControls();
@@ -247,14 +259,46 @@ void Engine::step(std::int64_t count) {
     }
 }
 
+double Engine::drift(const KickDriftArgs& ka) {
+    const auto kd = kernels_.kickDrift;
+    const std::size_t n = ka.n;
+    const std::size_t shares = split_.size() - 1;
+    if (shares == 1) return kd(ka, 0, n);
+    // Each share drifts the particles of its force chunks, which its thread reads next;
+    // the largest displacement is a max, exact in any order.
+    const std::size_t chunk = VerletList::forceChunkSize(n);
+    shareLargest_.assign(shares, 0.0);
+    inTeam(settings_.threads, [&](std::size_t first, std::size_t team, auto&&) {
+        for (std::size_t u = first; u < shares; u += team) {
+            const auto start = std::chrono::steady_clock::now();
+            const std::size_t begin = std::min(n, split_[u] * chunk);
+            const std::size_t end = std::min(n, split_[u + 1] * chunk);
+            if (begin < end) shareLargest_[u] = kd(ka, begin, end);
+            balancer_.addBusy(u, secondsSince(start));
+        }
+    });
+    return *std::max_element(shareLargest_.begin(), shareLargest_.end());
+}
+
+void Engine::setThreadShares(std::span<const double> weights) {
+    balancer_.setWeights(weights);
+    planForcePassAgain();
+}
+
+void Engine::planForcePassAgain() {
+    // The gather table points at the old split's slots: derive it again from the list.
+    list_.buildGatherTable(p_.size(), settings_.threads);
+    planForcePass();
+}
+
 void Engine::scalePositions(double fx, double fy) {
     double *const x = p_.x.data(), *const y = p_.y.data();
     double *const xb = p_.xBuild.data(), *const yb = p_.yBuild.data();
-    const std::size_t n = p_.size(), blocks = blocksOf(n, kDriftBlock);
+    const std::size_t n = p_.size(), blocks = blocksOf(n, kScaleBlock);
     // Both axes in one parallel pass, elementwise (exact for any split) and the same
     // products as kickDrift's deferred remap.
     parallelFor(settings_.threads, blocks, [&](std::size_t b) {
-        for (std::size_t i = b * kDriftBlock; i < std::min(n, (b + 1) * kDriftBlock); ++i) {
+        for (std::size_t i = b * kScaleBlock; i < std::min(n, (b + 1) * kScaleBlock); ++i) {
             x[i] *= fx;
             xb[i] *= fx;
             y[i] *= fy;

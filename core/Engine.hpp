@@ -4,6 +4,7 @@
 // the observables; it owns no policy about output.
 #include <array>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "core/AlignedVector.hpp"
@@ -13,8 +14,10 @@
 #include "core/ForcePassSchedule.hpp"
 #include "core/Observables.hpp"
 #include "core/ParticleStore.hpp"
+#include "core/ShareBalancer.hpp"
 #include "core/VerletList.hpp"
 #include "kernels/EffectDispatch.hpp"
+#include "kernels/Integrator.hpp"
 #include "kernels/PairKernelTypes.hpp"
 
 namespace grains {
@@ -67,6 +70,11 @@ class Engine {
     // The largest time step for which the stiffest contact stays stable (Verlet: 2/omega_max).
     double stableTimeStep() const;
 
+    // Splits the force chunks over the threads by these fractions, one per thread, until
+    // the threads' measured speeds call for another split (core/ShareBalancer.hpp). The
+    // bits do not depend on the split: for tests and experiments.
+    void setThreadShares(std::span<const double> weights);
+
     // Frees what the force pass derives from the list (the gather table, the pair-force
     // slots), the list's storage kept for its next build and the cell binnings, e.g.
     // before the final state is copied out (then the peak of a run); the next force
@@ -92,10 +100,17 @@ class Engine {
     // they are read: no zero-fill. One more record, zeros, that the gather table's padding
     // points at.
     AlignedBuffer<double> pairForce_;
-    void planForcePass();  // after every list build or restore
+    void planForcePass();       // after every list build or restore
+    void planForcePassAgain();  // for a new split of the same list
+    // The first half kick and the drift (kernels/Integrator.hpp) over the threads' shares:
+    // the largest squared displacement since the build.
+    double drift(const KickDriftArgs& ka);
     void sizePairScratch();
     std::vector<PairBlockSums> blockSums_;
     ForcePassSchedule schedule_;
+    ShareBalancer balancer_;
+    std::vector<std::size_t> split_;    // the threads' shares of the force chunks (ShareBalancer)
+    std::vector<double> shareLargest_;  // per share: its largest displacement of the drift
     std::array<double, 2> pendingScale_{1.0, 1.0};  // remap owed by the next kick-drift
     bool velocitiesAhead_ = false;      // the last force pass also gave the next first half kick
     std::vector<double> chunkKinetic_;  // per force chunk: sum m vx^2, sum m vy^2

@@ -14,26 +14,34 @@ namespace grains {
 
 void ForcePassSchedule::plan(const std::vector<std::vector<std::int32_t>>& chunkBlocks,
                              std::size_t blocks, std::size_t shares) {
-    shares_ = std::max<std::size_t>(1, shares);
+    shares = std::max<std::size_t>(1, shares);
+    std::vector<std::size_t> firstChunks(shares + 1);
+    for (std::size_t u = 0; u <= shares; ++u) firstChunks[u] = chunkBlocks.size() * u / shares;
+    plan(chunkBlocks, blocks, firstChunks);
+}
+
+void ForcePassSchedule::plan(const std::vector<std::vector<std::int32_t>>& chunkBlocks,
+                             std::size_t blocks, std::span<const std::size_t> firstChunks) {
+    shares_ = firstChunks.size() - 1;
     if (done_.size < blocks) done_ = PassMarks(blocks);
     order_.resize(shares_);
     chunks_.resize(shares_);
     waiting_.resize(shares_);
 
-    // Share u sums chunks [C u / shares, C (u + 1) / shares) and computes the blocks up to
-    // the last one these read: even shares of both (chunks hold about as many pairs as
-    // each other), and a chunk waits only on blocks of lower shares.
+    // Share u sums chunks [firstChunks[u], firstChunks[u + 1]) and computes the blocks up
+    // to the last one these read (chunks hold about as many pairs as each other), so a
+    // chunk waits only on blocks of lower shares.
     const std::size_t chunks = chunkBlocks.size();
     auto ownerOf = [&](std::size_t c) {
         std::size_t u = 0;
-        while (u + 1 < shares_ && c >= chunks * (u + 1) / shares_) ++u;
+        while (u + 1 < shares_ && c >= firstChunks[u + 1]) ++u;
         return u;
     };
     begin_.assign(shares_ + 1, blocks);
     begin_[0] = 0;
     std::size_t reach = 0, c = 0;  // the chunks before c read blocks [0, reach) at most
     for (std::size_t u = 1; u < shares_; ++u) {
-        for (; c < chunks * u / shares_; ++c)
+        for (; c < firstChunks[u]; ++c)
             if (!chunkBlocks[c].empty())
                 reach = std::max(reach, static_cast<std::size_t>(chunkBlocks[c].back()) + 1);
         begin_[u] = std::min(blocks, reach);

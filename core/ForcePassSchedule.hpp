@@ -16,6 +16,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 namespace grains {
@@ -25,7 +26,11 @@ class ForcePassSchedule {
     // A copy has the plan and fresh pass marks (an Engine stays copyable).
 
     // chunkBlocks[c]: the blocks chunk c reads, ascending (VerletList::chunkBlocks), of
-    // `blocks` in all, split into `shares`. Once per list.
+    // `blocks` in all. Share u sums chunks [firstChunks[u], firstChunks[u + 1]) (ascending,
+    // from 0 to all; a share may be empty). Once per list, or when the split changes.
+    void plan(const std::vector<std::vector<std::int32_t>>& chunkBlocks, std::size_t blocks,
+              std::span<const std::size_t> firstChunks);
+    // The same, the chunks split evenly into `shares`.
     void plan(const std::vector<std::vector<std::int32_t>>& chunkBlocks, std::size_t blocks,
               std::size_t shares);
 

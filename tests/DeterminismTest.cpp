@@ -8,6 +8,7 @@
 #include <cstring>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "tests/EngineFixtures.hpp"
 
@@ -32,9 +33,12 @@ struct RunResult {
 // stepsPerCall: the steps go to Engine::step in calls of this many (the last call takes
 // the rest); the grouping must not change the bits. releaseBetweenCalls: the engine's
 // scratch (gather table, pair-force slots) is freed between calls and derived again.
+// shares: before each call, the threads' split of the force chunks is set to the next of
+// these (Engine::setThreadShares), in turn.
 RunResult run(std::uint32_t effects, int threads, std::int64_t sortEvery,
               std::int64_t steps = kSteps, std::int64_t stepsPerCall = kSteps,
-              bool releaseBetweenCalls = false) {
+              bool releaseBetweenCalls = false,
+              const std::vector<std::vector<double>>& shares = {}) {
     auto scene = testing::randomScene(1600, 0.9, 42, 0.05, 0.1);
     auto s = testing::settingsFor(effects, 0.05);
     s.contact.gammaN = 0.1;
@@ -46,7 +50,9 @@ RunResult run(std::uint32_t effects, int threads, std::int64_t sortEvery,
     Engine engine(std::move(scene.particles), scene.box, s);
     engine.setAxisControl(0, AxisControl::stress(-0.01, 200.0, 1.0));  // slow: stays dense
     engine.setAxisControl(1, AxisControl::strainRate(-1e-4));
-    for (std::int64_t done = 0; done < steps; done += stepsPerCall) {
+    for (std::int64_t done = 0, call = 0; done < steps; done += stepsPerCall, ++call) {
+        if (!shares.empty())
+            engine.setThreadShares(shares[static_cast<std::size_t>(call) % shares.size()]);
         engine.step(std::min(stepsPerCall, steps - done));
         if (releaseBetweenCalls && done + stepsPerCall < steps) engine.releaseScratch();
     }
@@ -152,6 +158,22 @@ TEST(Determinism, OneAndTwoThreadsGiveIdenticalBits) {
         const RunResult one = run(c.effects, 1, c.sortEvery), two = run(c.effects, 2, c.sortEvery);
         expectBusy(one);
         expectIdentical(one, two, what);
+    }
+}
+
+// The threads' split of the work follows their measured speeds (core/ShareBalancer.hpp),
+// which no test can fix: any split must give the same bits. 1,600 disks make 4 force
+// chunks; the splits here give one thread 1, 2 or 3 of them, changed every 60 steps, list
+// builds and re-sorts in between.
+TEST(Determinism, ThreadSharesDoNotChangeBits) {
+    const std::vector<std::vector<double>> splits{{0.8, 0.2}, {0.1, 0.9}, {0.5, 0.5}};
+    for (const std::uint32_t e :
+         {std::uint32_t{kFriction | kRotation | kNormalDrag | kTangentialDrag | kGlobalDrag},
+          std::uint32_t{kFriction | kRotation | kGlobalDrag | kTotalCoulomb | kProjectedHistory}}) {
+        const std::string what = describe(EffectSet{e});
+        const RunResult one = run(e, 1, 50), two = run(e, 2, 50, kSteps, 60, false, splits);
+        expectBusy(one);
+        expectIdentical(one, two, what + ": 1 thread vs 2 with the split changed every 60 steps");
     }
 }
 

@@ -53,14 +53,20 @@ std::size_t blockCount(const ChunkBlocks& chunks) {
 }
 
 // Runs every share (one per thread if `parallel`, else in order on this thread) and checks
-// the contract; returns a description of the first breach, or "".
+// the contract; returns a description of the first breach, or "". Share u sums chunks
+// [firstChunks[u], firstChunks[u + 1]); without firstChunks, the plan's even split.
 std::string breachOf(ForcePassSchedule& schedule, const ChunkBlocks& chunks, std::size_t shares,
-                     bool parallel) {
+                     bool parallel, const std::vector<std::size_t>& firstChunks = {}) {
     const std::size_t blocks = blockCount(chunks);
     std::vector<std::vector<std::size_t>> readers(blocks);
     for (std::size_t c = 0; c < chunks.size(); ++c)
         for (const std::int32_t b : chunks[c]) readers[static_cast<std::size_t>(b)].push_back(c);
-    schedule.plan(chunks, blocks, shares);
+    if (firstChunks.empty())
+        schedule.plan(chunks, blocks, shares);
+    else
+        schedule.plan(chunks, blocks, firstChunks);
+    if (schedule.shares() != shares)
+        return "planned " + std::to_string(schedule.shares()) + " shares";
     schedule.beginPass();
     // What each slot holds: the block last computed into it.
     const std::vector<std::int32_t>& slotOf = schedule.blockSlots();
@@ -119,6 +125,26 @@ TEST(ForcePassSchedule, SyntheticLayoutsKeepTheContract) {
                         << "seed " << seed << ", " << chunks << " chunks, gaps " << gaps << ", "
                         << shares << " shares, parallel " << parallel;
                 }
+}
+
+// Uneven splits, as ShareBalancer makes them, empty shares among them.
+TEST(ForcePassSchedule, UnevenSplitsKeepTheContract) {
+    ForcePassSchedule schedule;
+    for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+        Rng rng(seed);
+        const std::size_t chunks = 1 + seed % 17, shares = 2 + seed % 3;
+        const ChunkBlocks layout = synthetic(chunks, 1 + seed % 4, seed % 2 == 0, seed);
+        std::vector<std::size_t> firstChunks(shares + 1, 0);
+        firstChunks[shares] = chunks;
+        for (std::size_t u = 1; u < shares; ++u)  // ascending, from 0 to all
+            firstChunks[u] = std::min(
+                chunks, firstChunks[u - 1] +
+                            static_cast<std::size_t>(rng.uniform() * static_cast<double>(chunks)));
+        for (const bool parallel : {false, true})
+            EXPECT_EQ(breachOf(schedule, layout, shares, parallel, firstChunks), "")
+                << "seed " << seed << ", " << chunks << " chunks, " << shares
+                << " shares, second starts at " << firstChunks[1] << ", parallel " << parallel;
+    }
 }
 
 TEST(ForcePassSchedule, RealListsKeepTheContract) {

@@ -56,7 +56,7 @@ bool ShareBalancer::endPass(std::span<const std::size_t> edges) {
         }
         measured = measured && speed_[t] > 0.0;
     }
-    if (threads == 1 || !measured || ++sinceChange_ < kHold) return false;
+    if (threads == 1 || !measured || ++sinceChange_ < (changed_ ? kHold : kFirstHold)) return false;
     double total = 0.0;
     for (const double s : speed_) total += s;
     std::vector<double> balanced(threads);
@@ -65,6 +65,7 @@ bool ShareBalancer::endPass(std::span<const std::size_t> edges) {
     if (passTime(better) > (1.0 - kGain) * passTime(edges)) return false;
     weights_ = balanced;
     sinceChange_ = 0;
+    changed_ = true;
     return true;
 }
 
@@ -81,6 +82,7 @@ void ShareBalancer::setWeights(std::span<const double> weights) {
     }
     for (std::size_t t = 0; t < weights.size(); ++t) weights_[t] = weights[t] / total;
     sinceChange_ = 0;
+    changed_ = false;
 }
 
 void ShareBalancer::discardPass() {

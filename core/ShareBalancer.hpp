@@ -36,7 +36,8 @@ class ShareBalancer {
     // Serially, after a pass run with `edges`: folds each thread's speed in (chunks per
     // busy second, smoothed over ~kSmoothing passes). True when the split of the current
     // speeds would be at least kGain faster than `edges` and the last change is kHold or
-    // more passes back: the caller then plans its pass again with split().
+    // more passes back (kFirstHold before the first): the caller then plans its pass
+    // again with split().
     bool endPass(std::span<const std::size_t> edges);
     // Forgets the busy times of a pass that is not to count (one outside the stepping).
     void discardPass();
@@ -46,6 +47,9 @@ class ShareBalancer {
     // A new split costs the gather table's rebuild (~25 ns per particle on one thread,
     // about two steps), so changes come seldom: at most 2 / kHold of the time.
     static constexpr std::int64_t kHold = 128;
+    // The first change comes sooner: a short run (the relax scene's 200 steps of
+    // bench/scaling) would otherwise spend most of its steps on the even split.
+    static constexpr std::int64_t kFirstHold = 16;
 
   private:
     static std::vector<std::size_t> splitBy(std::span<const double> weights, std::size_t chunks);
@@ -59,6 +63,7 @@ class ShareBalancer {
     std::vector<double> speed_;    // chunks per busy second; 0 until measured
     std::vector<Busy, AlignedAllocator<Busy>> busy_;
     std::int64_t sinceChange_ = 0;
+    bool changed_ = false;  // since construction or setWeights
 };
 
 }  // namespace grains

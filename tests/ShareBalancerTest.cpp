@@ -1,6 +1,6 @@
 // The threads' split of the force chunks: even at first, one chunk each at least, moved
-// towards the measured speeds only when that gains kGain and kHold passes have gone by,
-// and then left alone while the speeds hold.
+// towards the measured speeds only when that gains kGain and kFirstHold (then kHold)
+// passes have gone by, and then left alone while the speeds hold.
 #include <gtest/gtest.h>
 
 #include <cstddef>
@@ -40,7 +40,7 @@ TEST(ShareBalancer, FollowsTheSpeedsAfterTheHold) {
     ShareBalancer balancer(2);
     Edges edges = balancer.split(30);
     const std::vector<double> speeds{2.0, 1.0};  // thread 0 twice as fast
-    for (std::int64_t p = 1; p < ShareBalancer::kHold; ++p)
+    for (std::int64_t p = 1; p < ShareBalancer::kFirstHold; ++p)
         ASSERT_FALSE(pass(balancer, edges, speeds)) << "pass " << p;
     ASSERT_TRUE(pass(balancer, edges, speeds));
     edges = balancer.split(30);

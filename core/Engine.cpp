@@ -112,7 +112,7 @@ void Engine::rebuildList() {
         lastSortStep_ = step_;
         sortGrid_.release();
     }
-    list_.build(p_, box_, settings_.skin, settings_.threads);
+    list_.build(p_, box_, settings_.skin, settings_.threads, balancer_.weights());
     parallelFor(settings_.threads, n,
                 [&](std::size_t i) { p_.xBuild[i] = p_.x[i], p_.yBuild[i] = p_.y[i]; });
     boxAtBuild_ = box_;

@@ -12,6 +12,7 @@ ShareBalancer::ShareBalancer(std::size_t threads)
     : weights_(std::max<std::size_t>(1, threads),
                1.0 / static_cast<double>(std::max<std::size_t>(1, threads))),
       speed_(weights_.size(), 0.0),
+      samples_(weights_.size(), 0.0),
       busy_(weights_.size()) {}
 
 std::vector<std::size_t> ShareBalancer::split(std::size_t chunks) const {
@@ -51,8 +52,10 @@ bool ShareBalancer::endPass(std::span<const std::size_t> edges) {
         busy_[t].seconds = 0.0;
         const auto chunks = static_cast<double>(edges[t + 1] - edges[t]);
         if (chunks > 0.0 && seconds > 0.0) {
-            const double speed = chunks / seconds;
-            speed_[t] = speed_[t] == 0.0 ? speed : speed_[t] + (speed - speed_[t]) / kSmoothing;
+            // The mean of the passes so far, then a moving average: the first pass after a
+            // start or a new split (cold caches) weighs no more than any other.
+            samples_[t] = std::min(samples_[t] + 1.0, kSmoothing);
+            speed_[t] += (chunks / seconds - speed_[t]) / samples_[t];
         }
         measured = measured && speed_[t] > 0.0;
     }

@@ -21,6 +21,8 @@ class ShareBalancer {
     explicit ShareBalancer(std::size_t threads = 1);
 
     std::size_t threads() const { return weights_.size(); }
+    // The split's fractions, one per thread, summing to 1 (up to rounding).
+    std::span<const double> weights() const { return weights_; }
 
     // threads() + 1 edges: thread t's share is chunks [edges[t], edges[t + 1]), at least
     // one each while there are as many chunks as threads.
@@ -61,6 +63,7 @@ class ShareBalancer {
     };
     std::vector<double> weights_;  // fractions of the chunks, summing to 1
     std::vector<double> speed_;    // chunks per busy second; 0 until measured
+    std::vector<double> samples_;  // passes in speed_, up to kSmoothing
     std::vector<Busy, AlignedAllocator<Busy>> busy_;
     std::int64_t sinceChange_ = 0;
     bool changed_ = false;  // since construction or setWeights

@@ -28,7 +28,8 @@ void VerletList::setHistoryComponents(int components) {
     history1.assign(components >= 2 ? pairI.size() : 0, 0.0);
 }
 
-void VerletList::build(const ParticleStore& p, const Box& box, double skin, int threads) {
+void VerletList::build(const ParticleStore& p, const Box& box, double skin, int threads,
+                       std::span<const double> rowShares) {
     const std::size_t n = p.size();
     // The gather table is rebuilt below: free it first, so that the peak of a build (old
     // and new pairs with their history alive together) does not also hold it.
@@ -36,9 +37,9 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     const double rmax = parallelMax(threads, n, [&](std::size_t i) { return p.radius[i]; });
     usedCells_ = grid_.bin(p.x.data(), p.y.data(), n, box, 2.0 * rmax + skin);
 
-    // One search: the rows are split evenly over the threads, each appends its rows'
-    // partners to its own buffer, and the buffers are copied in row order into the list.
-    // A row's partners depend on the row only: the same list for any thread count.
+    // One search: the rows are split over the threads (by rowShares), each appends its
+    // rows' partners to its own buffer, and the buffers are copied in row order into the
+    // list. A row's partners depend on the row only: the same list for any split.
     AlignedBuffer<std::int32_t> newRowStart(n + 1);  // counts, then their prefix sum
     prefaultForWrite(newRowStart, n + 1);
     AlignedBuffer<std::int32_t> newJ;
@@ -47,7 +48,13 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
         const PartnerSearch search(p, box, skin, usedCells_ ? &grid_ : nullptr, threads,
                                    spare_.history[0]);
         inTeam(threads, [&](std::size_t t, std::size_t team, auto&& serial) {
-            const std::size_t i0 = n * t / team, i1 = n * (t + 1) / team;
+            const auto rowAt = [&](std::size_t u) -> std::size_t {  // first row of share u
+                if (rowShares.size() != team || u == 0 || u == team) return n * u / team;
+                double before = 0.0;
+                for (std::size_t k = 0; k < u; ++k) before += rowShares[k];
+                return std::min(n, static_cast<std::size_t>(before * static_cast<double>(n)));
+            };
+            const std::size_t i0 = rowAt(t), i1 = std::max(i0, rowAt(t + 1));
             // On this thread's stack: a search resizes its buffer twice per row, and buffers
             // side by side in one array shared their cache line, which two threads then
             // passed back and forth (two threads searched each row 1.7x slower than one).

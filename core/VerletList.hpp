@@ -26,8 +26,11 @@ namespace grains {
 class VerletList {
   public:
     // Lists every pair with |r_ij| < R_i + R_j + skin (positions must be wrapped) and
-    // carries the history of pairs listed before over to the new list.
-    void build(const ParticleStore& p, const Box& box, double skin, int threads);
+    // carries the history of pairs listed before over to the new list. rowShares: the
+    // threads' fractions of the rows to search (ShareBalancer), one per thread; empty, or
+    // when OpenMP gives fewer threads, an even split. The list is the same for any split.
+    void build(const ParticleStore& p, const Box& box, double skin, int threads,
+               std::span<const double> rowShares = {});
 
     // After the store was permuted (new slot s holds old slot order[s]): relabels the
     // listed pairs so that the next build still finds their history.

@@ -158,6 +158,13 @@ TEST(VerletList, CellBuildEqualsBruteForceInSeveralBoxShapes) {
             expectConsistentLayout(l, p.size(), what);
             l2.build(p, box, sh.skin, 2);
             EXPECT_EQ(listedPairs(l2), expected) << what << " on 2 threads";
+            for (const double first : {0.9, 0.1, 1e-9}) {  // the last: no row for thread 0
+                VerletList l3;
+                l3.build(p, box, sh.skin, 2, std::vector<double>{first, 1.0 - first});
+                EXPECT_EQ(listedPairs(l3), expected)
+                    << what << " on 2 threads, the first searching a share " << first;
+                expectConsistentLayout(l3, p.size(), what);
+            }
         }
     }
 }

@@ -6,13 +6,12 @@
 //                      once they each reach about half of what one reaches alone
 //   read KIB SECONDS   sums an array of KIB KiB over and over: the bandwidth of the cache
 //                      level (or memory) that holds it
-#include <xsimd/xsimd.hpp>
-
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <vector>
+#include <xsimd/xsimd.hpp>
 
 namespace {
 

@@ -8,6 +8,7 @@ which multi-threaded runs feel badly (every OpenMP barrier or MPI exchange waits
 descheduled thread).
 """
 import os
+import re
 import subprocess
 import sys
 import threading
@@ -165,6 +166,14 @@ def git_describe():
     commit = shell("git rev-parse --short=12 HEAD") or "unknown"
     changed = shell("git status --porcelain --untracked-files=no -- . ':(exclude)results'")
     return commit + ("-dirty" if changed else "")
+
+
+def build_line(log_path, default):
+    """The compiler, flags and SIMD that `grains run` printed on its "build:" line to the log
+    at log_path, or `default` when there is none."""
+    with open(log_path) as f:
+        m = re.search(r"build: (.*)", f.read())
+    return m.group(1).strip() if m else default
 
 
 def find_grains(explicit=""):

@@ -199,15 +199,13 @@ void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead) {
     // had cost ~6% of the comparison scene on one thread.)
     schedule_.beginPass();
     const std::size_t shares = schedule_.shares();
+    const bool timed = shares > 1;  // for the balancer; one thread reads no clock
     inTeam(settings_.threads, [&](std::size_t first, std::size_t team, auto&&) {
         for (std::size_t u = first; u < shares; u += team) {
-            if (shares == 1) {
-                schedule_.run(u, pairBlock, [&](std::size_t c) { sumFn(fa, c); });
-                continue;
-            }
-            const auto start = std::chrono::steady_clock::now();
+            const auto start =
+                timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
             schedule_.run(u, pairBlock, [&](std::size_t c) { sumFn(fa, c); });
-            balancer_.addBusy(u, secondsSince(start));
+            if (timed) balancer_.addBusy(u, secondsSince(start));
         }
     });
     sums_ = PairBlockSums{};

@@ -20,11 +20,10 @@ class ShareBalancer {
   public:
     explicit ShareBalancer(std::size_t threads = 1);
 
-    std::size_t threads() const { return weights_.size(); }
     // The split's fractions, one per thread, summing to 1 (up to rounding).
     std::span<const double> weights() const { return weights_; }
 
-    // threads() + 1 edges: thread t's share is chunks [edges[t], edges[t + 1]), at least
+    // One edge more than threads: thread t's share is chunks [edges[t], edges[t + 1]), at least
     // one each while there are as many chunks as threads.
     std::vector<std::size_t> split(std::size_t chunks) const;
 

@@ -6,6 +6,8 @@
 //
 // Counters: ns_per_particle (one pass / N); bytes_per_second counts the particle arrays
 // the pass streams (kickDrift only; sumForcesAndKick's pair traffic depends on the list).
+// SumForcesAndKick/.../by_type reads the particle constants from the packing's table of
+// types, as the engine does (kernels/TypeTable.hpp); the others from the arrays.
 #include <algorithm>
 #include <string>
 #include <vector>
@@ -83,13 +85,20 @@ void kickDriftBench(benchmark::State& state, std::int64_t n, int threads) {
     state.counters["threads"] = threads;
 }
 
-template <bool Rotation, bool GlobalDrag>
+// byType: the radius, mass, 1/m and 1/I from the packing's table of types
+// (kernels/TypeTable.hpp), as the engine takes them, instead of from the arrays.
+template <bool Rotation, bool GlobalDrag, bool ByType = false>
 void sumForcesBench(benchmark::State& state, std::int64_t n, int threads) {
     Setup s(n, threads);
     ParticleStore& p = s.p;
     VerletList& l = s.list;
     const double dt = s.engine.settings().contact.dt;
     std::vector<double> kinetic(2 * l.forceChunkCount());
+    const auto table = typeTableOf(p);
+    if (ByType && !table) {
+        state.SkipWithError("the packing's types do not fix its constants");
+        return;
+    }
     ForceSumArgs a{l.gatherStart.data(),
                    l.gatherSlots.data(),
                    s.force.data(),
@@ -109,7 +118,9 @@ void sumForcesBench(benchmark::State& state, std::int64_t n, int threads) {
                    s.engine.settings().dragRate,
                    true,
                    false,
-                   kinetic.data()};
+                   kinetic.data(),
+                   ByType ? p.type.data() : nullptr,
+                   ByType ? &*table : nullptr};
     const std::size_t chunks = l.forceChunkCount();
     double sign = 1.0;
     LoopTimer timer;
@@ -124,7 +135,7 @@ void sumForcesBench(benchmark::State& state, std::int64_t n, int threads) {
     state.SetLabel(label(
         n, threads,
         std::string(Rotation ? "rotation" : "no rotation") + (GlobalDrag ? " global_drag" : "") +
-            " pairs/particle=" +
+            (ByType ? " constants by type" : " constants from arrays") + " pairs/particle=" +
             std::to_string(static_cast<double>(l.pairCount()) / static_cast<double>(n)) +
             " gather_slots/particle=" +
             std::to_string(static_cast<double>(l.gatherSlots.size()) / static_cast<double>(n))));
@@ -148,6 +159,8 @@ const bool registered = [] {
             reg("KickDrift/rotation", n, threads, kickDriftBench<true>);
             reg("KickDrift/no_rotation", n, threads, kickDriftBench<false>);
             reg("SumForcesAndKick/rotation+global_drag", n, threads, sumForcesBench<true, true>);
+            reg("SumForcesAndKick/rotation+global_drag/by_type", n, threads,
+                sumForcesBench<true, true, true>);
             reg("SumForcesAndKick/global_drag", n, threads, sumForcesBench<false, true>);
         }
     return true;

@@ -66,6 +66,7 @@ void Engine::setAxisControl(int axis, AxisControl control) {
 }
 
 void Engine::refreshForces() {
+    typeTable_ = typeTableOf(p_);
     computeForces(false, false);
     balancer_.discardPass();
 }
@@ -191,7 +192,9 @@ void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead) {
                           settings_.dragRate,
                           kick,
                           kickAhead,
-                          chunkKinetic_.data()};
+                          chunkKinetic_.data(),
+                          typeTable_ ? p_.type.data() : nullptr,
+                          typeTable_ ? &*typeTable_ : nullptr};
     const auto sumFn = kernels_.sumForcesAndKick;
     // Thread t computes the pair blocks of its share of the chunks (split_) and sums each
     // chunk right behind the last block it reads (ForcePassSchedule): the same bits in any

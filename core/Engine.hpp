@@ -4,6 +4,7 @@
 // the observables; it owns no policy about output.
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -56,6 +57,7 @@ class Engine {
     // Stress and counts from the last force evaluation; kinetic parts from the current velocities.
     Observables observe() const;
     const ParticleStore& particles() const { return p_; }
+    // After changing a radius, mass or type here, call refreshForces().
     ParticleStore& mutableParticles() { return p_; }
     const Box& box() const { return box_; }
     const VerletList& list() const { return list_; }
@@ -106,6 +108,9 @@ class Engine {
     // the largest squared displacement since the build.
     double drift(const KickDriftArgs& ka);
     void sizePairScratch();
+    // The particles' constants by type, for the force sum (kernels/TypeTable.hpp); none
+    // when their types do not fix them. Derived by refreshForces() and on restore.
+    std::optional<TypeTable> typeTable_;
     std::vector<PairBlockSums> blockSums_;
     ForcePassSchedule schedule_;
     ShareBalancer balancer_;

@@ -1,5 +1,8 @@
 #include "core/ParticleStore.hpp"
 
+#include <array>
+#include <bit>
+#include <cstdint>
 #include <numbers>
 
 namespace grains {
@@ -24,6 +27,29 @@ void ParticleStore::setMassesFromRadii(double density, double inertiaFactor) {
         invMass[i] = 1.0 / mass[i];
         invInertia[i] = 1.0 / (inertiaFactor * mass[i] * r * r);
     }
+}
+
+std::optional<TypeTable> typeTableOf(const ParticleStore& p) {
+    TypeTable table;
+    std::array<bool, TypeTable::kTypes> seen{};
+    const auto same = [](double a, double b) {
+        return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+    };
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        const std::int32_t t = p.type[i];
+        if (t < 0 || static_cast<std::size_t>(t) >= TypeTable::kTypes) return std::nullopt;
+        const auto k = static_cast<std::size_t>(t);
+        if (!seen[k]) {
+            seen[k] = true;
+            table.radius[k] = p.radius[i], table.mass[k] = p.mass[i];
+            table.invMass[k] = p.invMass[i], table.invInertia[k] = p.invInertia[i];
+        } else if (!same(table.radius[k], p.radius[i]) || !same(table.mass[k], p.mass[i]) ||
+                   !same(table.invMass[k], p.invMass[i]) ||
+                   !same(table.invInertia[k], p.invInertia[i])) {
+            return std::nullopt;
+        }
+    }
+    return table;
 }
 
 namespace {

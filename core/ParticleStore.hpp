@@ -4,10 +4,12 @@
 // original index so that every output is written in the original order.
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
 #include "core/AlignedVector.hpp"
+#include "kernels/TypeTable.hpp"
 
 namespace grains {
 
@@ -38,5 +40,9 @@ class ParticleStore {
     AlignedVector<std::int32_t> id;    // original index
     AlignedVector<std::int32_t> type;  // 1 = small, 2 = big (LAMMPS types)
 };
+
+// The radius, mass, 1/m and 1/I of each type, when every type lies in [0, TypeTable::kTypes)
+// and the particles of a type share all four to the bit; otherwise none.
+std::optional<TypeTable> typeTableOf(const ParticleStore& p);
 
 }  // namespace grains

@@ -53,6 +53,32 @@ T mulAdd(const T& a, const T& b, const T& c) {  // a b + c, rounded once
     return a * b + c;
 #endif
 }
+// A per-particle constant: field[i], or without reading the field, byType[type[i]]
+// (TypeTable.hpp).
+struct ParticleConstant {
+    const double* field;
+    const double* byType;  // TypeTable::kTypes entries, or null
+    const std::int32_t* type;
+
+    template <class T>
+    T at(std::size_t i) const {
+        if (byType == nullptr) return loadAt<T>(field + i);
+        if constexpr (std::is_same_v<T, double>) {
+            return byType[type[i]];
+        } else {
+#if defined(__AVX512F__)
+            if constexpr (T::size == TypeTable::kTypes) {
+                const __m256i t = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(type + i));
+                return T(_mm512_permutexvar_pd(_mm512_cvtepi32_epi64(t), _mm512_load_pd(byType)));
+            }
+#endif
+            alignas(64) double lanes[T::size];
+            for (std::size_t l = 0; l < T::size; ++l) lanes[l] = byType[type[i + l]];
+            return T::load_aligned(lanes);
+        }
+    }
+};
+
 // Runs body<T>(i) over [begin, end): batches of W, then the remainder one by one.
 template <class Body>
 void forEachParticle(std::size_t begin, std::size_t end, Body&& body) {
@@ -223,13 +249,20 @@ void sumForcesAndKick(const ForceSumArgs& a, std::size_t chunk) {
     constexpr std::size_t kStretch = 256;
     static_assert(kStretch % gather_table::kLanes == 0 && kStretch % W == 0);
     alignas(64) double sumFx[kStretch], sumFy[kStretch], sumTq[kStretch];
+    const auto constant = [&a](const double* field, TypeTable::Column TypeTable::*column) {
+        return ParticleConstant{field, a.types ? (a.types->*column).data() : nullptr, a.type};
+    };
+    const ParticleConstant massOf = constant(a.mass, &TypeTable::mass);
+    const ParticleConstant radiusOf = constant(a.radius, &TypeTable::radius);
+    const ParticleConstant invMassOf = constant(a.invMass, &TypeTable::invMass);
+    const ParticleConstant invInertiaOf = constant(a.invInertia, &TypeTable::invInertia);
     Batch kxxLanes(0.0), kyyLanes(0.0);
     double kxxTail = 0.0, kyyTail = 0.0;
     for (std::size_t s0 = begin; s0 < end; s0 += kStretch) {
         const std::size_t s1 = std::min(end, s0 + kStretch);
         sumGatheredForces<Rotation>(a, s0, s1, sumFx, sumFy, sumTq);
         forEachParticle(s0, s1, [&]<class T>(std::size_t i) {
-            const T half(0.5 * a.dt), mass = loadAt<T>(a.mass + i);
+            const T half(0.5 * a.dt), mass = massOf.at<T>(i);
             T vx = loadAt<T>(a.vx + i), vy = loadAt<T>(a.vy + i);
             T f0 = loadAt<T>(sumFx + (i - s0)), f1 = loadAt<T>(sumFy + (i - s0));
             if constexpr (GlobalDrag) {
@@ -251,10 +284,10 @@ void sumForcesAndKick(const ForceSumArgs& a, std::size_t chunk) {
                 }
             };
             if constexpr (Rotation) {  // the sum of e_n x F_t times -R_i
-                const T t = -loadAt<T>(a.radius + i) * loadAt<T>(sumTq + (i - s0));
+                const T t = -radiusOf.at<T>(i) * loadAt<T>(sumTq + (i - s0));
                 if (storeForces) storeAt(a.torque + i, t);
                 if (a.kick) {
-                    const T halfTurn = half * t, invInertia = loadAt<T>(a.invInertia + i);
+                    const T halfTurn = half * t, invInertia = invInertiaOf.at<T>(i);
                     T omega = mulAdd(halfTurn, invInertia, loadAt<T>(a.omega + i));
                     if (a.kickAhead) omega = mulAdd(halfTurn, invInertia, omega);
                     storeAt(a.omega + i, omega);
@@ -264,7 +297,7 @@ void sumForcesAndKick(const ForceSumArgs& a, std::size_t chunk) {
                 addKinetic(vx, vy);
                 return;
             }
-            const T invMass = loadAt<T>(a.invMass + i), hx = half * f0, hy = half * f1;
+            const T invMass = invMassOf.at<T>(i), hx = half * f0, hy = half * f1;
             vx = mulAdd(hx, invMass, vx);
             vy = mulAdd(hy, invMass, vy);
             addKinetic(vx, vy);  // at the full step

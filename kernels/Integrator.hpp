@@ -6,6 +6,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "kernels/TypeTable.hpp"
+
 namespace grains {
 
 struct KickDriftArgs {
@@ -41,6 +43,10 @@ struct ForceSumArgs {
     // then left as they were: nothing reads them before the next force pass.
     bool kickAhead;
     double* kinetic;  // out, 2 per chunk: sum m vx^2 and m vy^2 after the kick (barostat)
+    // With a table (typeTableOf), particle i's radius, mass, 1/m and 1/I are its type's,
+    // types[type[i]], and the four arrays above are not read.
+    const std::int32_t* type = nullptr;
+    const TypeTable* types = nullptr;
 };
 
 // For the particles of one force chunk (VerletList.hpp): sums their pair forces in the

@@ -66,7 +66,7 @@ void Engine::setAxisControl(int axis, AxisControl control) {
 }
 
 void Engine::refreshForces() {
-    typeTable_ = typeTableOf(p_);
+    typeTable_ = kTypeTableHelps ? typeTableOf(p_) : std::nullopt;
     computeForces(false, false);
     balancer_.discardPass();
 }

@@ -109,7 +109,8 @@ class Engine {
     double drift(const KickDriftArgs& ka);
     void sizePairScratch();
     // The particles' constants by type, for the force sum (kernels/TypeTable.hpp); none
-    // when their types do not fix them. Derived by refreshForces() and on restore.
+    // when their types do not fix them or the build gains nothing by it (kTypeTableHelps).
+    // Derived by refreshForces() and on restore.
     std::optional<TypeTable> typeTable_;
     std::vector<PairBlockSums> blockSums_;
     ForcePassSchedule schedule_;

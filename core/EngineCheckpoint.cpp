@@ -197,7 +197,7 @@ Engine EngineCheckpointAccess::restore(const Hdf5File& f, const std::string& g,
                                f.readDoubleAttribute(g, "gamma_t"),
                                f.readDoubleAttribute(g, "dt")});
     e.p_ = std::move(p);
-    e.typeTable_ = typeTableOf(e.p_);
+    e.typeTable_ = kTypeTableHelps ? typeTableOf(e.p_) : std::nullopt;
     e.box_ = box;
     e.boxAtBuild_ = Box{f.readDoubleAttribute(g, "build_lx"), f.readDoubleAttribute(g, "build_ly")};
     e.time_ = f.readDoubleAttribute(g, "time");

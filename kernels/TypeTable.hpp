@@ -9,6 +9,16 @@
 
 namespace grains {
 
+// Whether the engine hands the force sum a table: on AVX-512 a lookup is one permutation
+// of a register. On AVX2, a gather from the table ran 2% slower than the arrays (packing of
+// 25,600 disks at rest, one thread, portable-avx2 build on the AVX-512 machine); there,
+// and on narrower builds, a lookup takes a load per lane.
+#if defined(__AVX512F__)
+inline constexpr bool kTypeTableHelps = true;
+#else
+inline constexpr bool kTypeTableHelps = false;
+#endif
+
 struct TypeTable {
     static constexpr std::size_t kTypes = 8;  // types 0 .. 7: one 8-lane register each
     using Column = std::array<double, kTypes>;

@@ -22,4 +22,13 @@ namespace grains {
 }
 #endif
 
+#if defined(__AVX__)
+// The same for four doubles (AVX2 builds, where a 4-lane vgatherdpd is as slow on Zen 5).
+[[gnu::always_inline]] inline __m256d loadIndexed4(const double* base, const std::uint32_t* k) {
+    const __m128d p01 = _mm_loadh_pd(_mm_load_sd(base + k[0]), base + k[1]);
+    const __m128d p23 = _mm_loadh_pd(_mm_load_sd(base + k[2]), base + k[3]);
+    return _mm256_insertf128_pd(_mm256_castpd128_pd256(p01), p23, 1);
+}
+#endif
+
 }  // namespace grains

@@ -200,6 +200,34 @@ void sumGatheredForces(const ForceSumArgs& a, std::size_t begin, std::size_t end
         _mm512_mask_storeu_pd(fy + to, store, _mm512_shuffle_f64x2(t1, t3, 0x88));
         if constexpr (Rotation)
             _mm512_mask_storeu_pd(tq + to, store, _mm512_shuffle_f64x2(t0, t2, 0xDD));
+#elif defined(__AVX__)
+        static_assert(force_record::kDoubles == 4, "one record per __m256d");
+        // A lane's sums are one vector (fx, fy, tq, 0), a record added per slot; a second
+        // member's fx and fy flip sign by an xor with the entry's sign bit. The eight lanes'
+        // chains of adds run side by side. The scalar loop below, with a branch on the sign
+        // that the table's order makes unpredictable, took 21.5 of the 62 ns per
+        // particle-step of the portable-avx2 build (packing of 25,600 disks, perf).
+        const __m256d signs = _mm256_castsi256_pd(_mm256_setr_epi64x(INT64_MIN, INT64_MIN, 0, 0));
+        __m256d sums[L];
+        for (__m256d& v : sums) v = _mm256_setzero_pd();
+        for (std::size_t s = s0; s < s1; ++s) {
+            const std::int32_t* e = a.gatherSlots + L * s;
+#pragma GCC unroll 8
+            for (std::size_t l = 0; l < L; ++l) {
+                const __m256d record = _mm256_load_pd(force_record::at(
+                    a.pairForce, static_cast<std::uint32_t>(e[l] & gather_table::kPairIndex)));
+                const __m256d flip =
+                    _mm256_and_pd(_mm256_castsi256_pd(_mm256_set1_epi64x(e[l] >> 31)), signs);
+                sums[l] = _mm256_add_pd(sums[l], _mm256_xor_pd(record, flip));
+            }
+        }
+        for (std::size_t l = 0; l < lanes; ++l) {
+            alignas(32) double sum[force_record::kDoubles];
+            _mm256_store_pd(sum, sums[l]);
+            fx[to + l] = sum[force_record::kFx];
+            fy[to + l] = sum[force_record::kFy];
+            if constexpr (Rotation) tq[to + l] = sum[force_record::kTq];
+        }
 #else
         for (std::size_t l = 0; l < lanes; ++l) {
             double sx = 0.0, sy = 0.0, st = 0.0;

@@ -40,8 +40,8 @@ inline constexpr double kBelowOne = 1.0 - 0x1p-40;
 #endif
 }
 
-// base[idx[l]] for the W lanes from scalar loads (IndexedLoad.hpp) on AVX-512, else a
-// gather. The kernel loads every second-member field this way. Five this way and two
+// base[idx[l]] for the W lanes from scalar loads (IndexedLoad.hpp) on AVX-512 and AVX2,
+// else a gather. The kernel loads every second-member field this way. Five this way and two
 // gathers (vy, mass) had measured best once (PairForceBench, lammps_biaxial: 7.5 ns per
 // particle-step, against 9.3 with seven gathers); with the force records the gathers
 // lost: lammps_biaxial 3.11-3.12 -> 2.93-2.97 ns per listed pair, +normal_drag 2.63 ->
@@ -50,6 +50,9 @@ inline constexpr double kBelowOne = 1.0 - 0x1p-40;
 #if defined(__AVX512F__)
     static_assert(W == 8);
     return Batch(loadIndexed8(base, reinterpret_cast<const std::uint32_t*>(idx)));
+#elif defined(__AVX2__)
+    static_assert(W == 4);
+    return Batch(loadIndexed4(base, reinterpret_cast<const std::uint32_t*>(idx)));
 #else
     return gather(base, idx);
 #endif
@@ -58,7 +61,8 @@ inline constexpr double kBelowOne = 1.0 - 0x1p-40;
 // The first members of a block of W pairs: pairs are sorted by first member and most
 // particles have a listed pair, so the W first members usually lie within W consecutive
 // slots [base, base + W). Then each field is one contiguous load and a lane permutation
-// instead of a gather (8 loads). Otherwise, and without AVX-512VL, a gather. Same values.
+// instead of a gather (8 loads). Otherwise a gather, and without AVX-512VL the loads of
+// loadIndexed. Same values.
 struct FirstMembers {
     const std::int32_t* idx;
 #if defined(__AVX512F__) && defined(__AVX512VL__)
@@ -82,7 +86,7 @@ struct FirstMembers {
 #else
     FirstMembers(const std::int32_t* ii, std::size_t) : idx(ii) {}
     Batch load(const double* field) const {
-        return gather(field, idx);
+        return loadIndexed(field, idx);
     }
 #endif
 };

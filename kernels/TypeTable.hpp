@@ -10,9 +10,10 @@
 namespace grains {
 
 // Whether the engine hands the force sum a table: on AVX-512 a lookup is one permutation
-// of a register. On AVX2, a gather from the table ran 2% slower than the arrays (packing of
-// 25,600 disks at rest, one thread, portable-avx2 build on the AVX-512 machine); there,
-// and on narrower builds, a lookup takes a load per lane.
+// of a register. On AVX2 it would be a gather from the table, which ran the packing at rest
+// slower than the arrays (one thread, portable-avx2 build on the AVX-512 machine, 3 x 2:
+// 31.07 against 29.61 ns per particle-step at 25,600 disks, 35.36 against 34.77 at
+// 409,600); there, and on narrower builds, a lookup takes a load per lane.
 #if defined(__AVX512F__)
 inline constexpr bool kTypeTableHelps = true;
 #else

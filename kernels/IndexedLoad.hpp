@@ -23,7 +23,9 @@ namespace grains {
 #endif
 
 #if defined(__AVX__)
-// The same for four doubles (AVX2 builds, where a 4-lane vgatherdpd is as slow on Zen 5).
+// The same for four doubles, for AVX2 builds: on Zen 5 these loads beat a 4-lane vgatherdpd
+// too (the portable-avx2 build's packing of 25,600 disks, one thread: 37.2 -> 31.9 ns per
+// particle-step once the first members took them as well as the second).
 [[gnu::always_inline]] inline __m256d loadIndexed4(const double* base, const std::uint32_t* k) {
     const __m128d p01 = _mm_loadh_pd(_mm_load_sd(base + k[0]), base + k[1]);
     const __m128d p23 = _mm_loadh_pd(_mm_load_sd(base + k[2]), base + k[3]);

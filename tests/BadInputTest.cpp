@@ -130,6 +130,20 @@ TEST(BadInputText, NonAsciiIsAcceptedInCommentsOnly) {
     }
 }
 
+// The environment's choice of thread team (core/ThreadTeam.hpp) is checked before a run
+// starts, whatever its thread count.
+class BadEnvironment : public testing::GrainsCli {};
+
+TEST_F(BadEnvironment, UnknownThreadTeamStopsTheRunAndNamesTheVariable) {
+    write("tiny.toml", kTinyScene);
+    EXPECT_EQ(grains("run tiny.toml --out r.h5 --threads 1", "GRAINS_THREAD_TEAM=gomp"), 2)
+        << log();
+    EXPECT_NE(errorLine().find("GRAINS_THREAD_TEAM=gomp"), std::string::npos) << log();
+    EXPECT_EQ(debris({"tiny.toml"}), "") << "a refused run left files";
+    EXPECT_EQ(grains("run tiny.toml --out r.h5 --threads 2", "GRAINS_THREAD_TEAM=openmp"), 0)
+        << log();
+}
+
 // Result files that exist but are not what the command needs.
 class BadResultFile : public testing::GrainsCli {
   protected:

@@ -39,5 +39,10 @@ gtest_discover_tests(grains_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${GRAINS_REG
 gtest_discover_tests(grains_tests DISCOVERY_TIMEOUT 60
   TEST_FILTER "-${GRAINS_LAMMPS_TESTS}:${GRAINS_SLOW_TESTS}:${GRAINS_REGRESSION_TESTS}"
   PROPERTIES ${GRAINS_TEST_PROPERTIES})
+# The thread loops and the determinism checks once more on OpenMP regions instead of the
+# engine's own WorkerTeam (core/ThreadTeam.hpp): both must give the same bits.
+gtest_discover_tests(grains_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "openmp_team."
+  TEST_FILTER "*ThreadTeamTest.*:Determinism*"
+  PROPERTIES TIMEOUT 900 ENVIRONMENT GRAINS_THREAD_TEAM=openmp)
 
 add_subdirectory(fuzz)

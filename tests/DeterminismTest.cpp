@@ -7,9 +7,13 @@
 #include <cmath>
 #include <cstring>
 #include <iostream>
+#include <mutex>
+#include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "core/ThreadTeam.hpp"
 #include "tests/EngineFixtures.hpp"
 
 namespace grains {
@@ -136,20 +140,21 @@ void expectBusy(const RunResult& r) {
 
 // The seed's conventions without re-sorting, and LAMMPS's (vector history) with re-sorting
 // every 50 steps: 1 and 2 threads give the same bits. (Each 2-thread run is cheap on an
-// idle machine, ~0.1 s; under oversubscription libgomp's default active wait makes it
-// seconds: run with OMP_WAIT_POLICY=passive on a loaded machine.)
+// idle machine, ~0.1 s; under oversubscription spinning waits make it seconds: run with
+// OMP_WAIT_POLICY=passive on a loaded machine, which the engine's WorkerTeam honours too.)
 TEST(Determinism, OneAndTwoThreadsGiveIdenticalBits) {
     struct Case {
         std::uint32_t effects;
         std::int64_t sortEvery;
     };
-    int team = 0;
-#pragma omp parallel num_threads(2)
-    {
-#pragma omp atomic
-        ++team;
-    }
-    ASSERT_EQ(team, 2) << "OpenMP does not give 2 threads here: the comparison would be vacuous";
+    std::mutex m;
+    std::set<std::thread::id> ran;
+    parallelFor(2, 64, [&](std::size_t) {
+        std::lock_guard lock(m);
+        ran.insert(std::this_thread::get_id());
+    });
+    ASSERT_EQ(ran.size(), 2u)
+        << "the engine's loops do not run on 2 threads here: the comparison would be vacuous";
     for (const Case c :
          {Case{kFriction | kRotation | kNormalDrag | kTangentialDrag | kGlobalDrag, 0},
           Case{kFriction | kRotation | kGlobalDrag | kTotalCoulomb | kProjectedHistory, 50}}) {

@@ -1,11 +1,15 @@
 // The engine's thread loops (core/ThreadTeam.hpp): a team of one runs in place, a larger
-// team in an OpenMP region, and both do the same work.
+// team on a WorkerTeam (or in an OpenMP region, GRAINS_THREAD_TEAM=openmp: ctest runs this
+// suite both ways), and both do the same work.
 #include <gtest/gtest.h>
 #include <omp.h>
 
 #include <atomic>
 #include <cstddef>
+#include <mutex>
+#include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "core/ThreadTeam.hpp"
@@ -31,10 +35,50 @@ TEST_P(ThreadTeamTest, ParallelMaxFindsTheLargestValue) {
     EXPECT_EQ(parallelMax(GetParam(), 0, [&](std::size_t) { return 1.0; }), 0.0);
 }
 
-TEST_P(ThreadTeamTest, OneThreadEntersNoParallelRegionAndTeamsDo) {
-    std::atomic<int> inRegion{0};
-    parallelFor(GetParam(), 8, [&](std::size_t) { inRegion += omp_in_parallel() ? 1 : 0; });
-    EXPECT_EQ(inRegion.load() > 0, GetParam() > 1);
+TEST_P(ThreadTeamTest, OneThreadRunsInPlaceAndTeamsSpreadOverTheirThreads) {
+    const int threads = GetParam();
+    std::mutex m;
+    std::set<std::thread::id> ran;
+    std::atomic<int> inTeamWork{0};
+    parallelFor(threads, 64, [&](std::size_t) {
+        inTeamWork += WorkerTeam::inJob() || omp_in_parallel() ? 1 : 0;
+        std::lock_guard lock(m);
+        ran.insert(std::this_thread::get_id());
+    });
+    EXPECT_EQ(inTeamWork.load() > 0, threads > 1);
+    EXPECT_EQ(ran.size(), static_cast<std::size_t>(threads));
+    if (threads == 1) {
+        EXPECT_EQ(*ran.begin(), std::this_thread::get_id());
+    }
+}
+
+TEST_P(ThreadTeamTest, LoopsInsideATeamsWorkRunInPlace) {
+    const int threads = GetParam();
+    std::atomic<int> wrongThread{0}, visits{0};
+    inTeam(threads, [&](std::size_t, std::size_t, auto&&) {
+        const auto self = std::this_thread::get_id();
+        parallelFor(threads, 16, [&](std::size_t) {
+            ++visits;
+            if (std::this_thread::get_id() != self) ++wrongThread;
+        });
+    });
+    EXPECT_EQ(wrongThread.load(), 0);
+    EXPECT_EQ(visits.load() % 16, 0);
+    EXPECT_GE(visits.load(), 16);
+}
+
+TEST_P(ThreadTeamTest, ParallelForSplitsIntoContiguousRunsInOrder) {
+    // Member t's part ends where member t + 1's begins: the static split of OpenMP.
+    for (std::size_t n : {1u, 2u, 3u, 7u, 100u}) {
+        const auto team = static_cast<std::size_t>(GetParam());
+        EXPECT_EQ(thread_team_detail::splitEdge(n, 0, team), 0u);
+        EXPECT_EQ(thread_team_detail::splitEdge(n, team, team), n);
+        for (std::size_t t = 0; t < team; ++t) {
+            const std::size_t size = thread_team_detail::splitEdge(n, t + 1, team) -
+                                     thread_team_detail::splitEdge(n, t, team);
+            EXPECT_TRUE(size == n / team || size == n / team + 1) << n << " over " << team;
+        }
+    }
 }
 
 TEST_P(ThreadTeamTest, SerialRunsOnceBetweenTheTeamsWork) {

@@ -8,6 +8,7 @@
 #include "core/EffectSelection.hpp"
 #include "core/Error.hpp"
 #include "core/SceneSetup.hpp"
+#include "core/ThreadTeam.hpp"
 #include "core/config/SceneDoc.hpp"
 #include "core/config/SceneParser.hpp"
 #include "protocols/EnsembleRunner.hpp"
@@ -112,7 +113,10 @@ int main(int argc, char** argv) {
     run->add_option("--out,-o", options.out, "Output HDF5 file (default grains_run.h5)");
     run->add_option("--samples,-n", samples, "Independent samples per sweep point")
         ->check(CLI::PositiveNumber);
-    run->add_option("--threads,-t", options.threads, "Cores to use (default: all)")
+    run->add_option("--threads,-t", options.threads,
+                    "Cores to use (default: all). The threads of one sample hand work over "
+                    "by spinning; GRAINS_THREAD_TEAM=openmp uses OpenMP regions instead "
+                    "(the same results, slower hand-overs)")
         ->check(CLI::NonNegativeNumber);
     run->add_option("--seed,-s", options.seed, "Scene seed (overrides [system] seed)");
     run->add_flag("--resume", options.resume, "Finish an interrupted run into the same file");
@@ -215,6 +219,7 @@ int main(int argc, char** argv) {
     }
     try {
         if (run->parsed()) {
+            grains::threadTeamUsesOpenMp();  // a bad GRAINS_THREAD_TEAM stops the run here
             options.samples = samples;
             options.command = joinArgs(argc, argv);
             if (!shard.empty()) {

@@ -15,9 +15,15 @@ thread_local bool tlInJob = false;
 // A worker that found no job spins this long before it sleeps: the engine's next job
 // comes within microseconds while it steps, and far later only between protocol phases.
 constexpr auto kIdleSpin = std::chrono::microseconds(200);
-// Waits that spin this often without success yield the CPU in between: a member that
-// waits for another on a busy machine must let it run.
-constexpr int kSpinsBeforeYield = 4096;
+// A member waiting for the others (a job's end, a barrier) spins this long before it
+// yields the CPU at every try: long enough that a wait for a member that is running never
+// makes the system call (sched_yield: ~1 us here, and `perf` put 16% of a two-thread list
+// build's main thread in it and the hypervisor's pvm_irq_enable when it came after 4,096
+// tries), short enough that a member descheduled by other work gets its CPU back soon.
+constexpr auto kWaitSpin = std::chrono::microseconds(2000);
+// With more members than CPUs, or OMP_WAIT_POLICY=passive, spinning takes the CPU of the
+// member waited for: idle workers sleep at once and waits yield after this.
+constexpr auto kCrowdedWaitSpin = std::chrono::microseconds(20);
 
 inline void cpuRelax() {
 #if defined(__x86_64__) || defined(__i386__)
@@ -25,14 +31,20 @@ inline void cpuRelax() {
 #endif
 }
 
-// Spins until done() holds, yielding after kSpinsBeforeYield tries.
+// Spins until done() holds, yielding at every try once `spin` has passed.
 template <class Done>
-void spinUntil(Done&& done) {
-    for (int tries = 0; !done(); ++tries) {
-        if (tries < kSpinsBeforeYield)
-            cpuRelax();
-        else
+void spinUntil(Done&& done, std::chrono::microseconds spin) {
+    if (done()) return;
+    const auto start = std::chrono::steady_clock::now();
+    bool yielding = false;
+    for (int tries = 1; !done(); ++tries) {
+        if (yielding) {
             std::this_thread::yield();
+            continue;
+        }
+        cpuRelax();
+        // The clock only every 256 tries: a read costs ~20 ns.
+        if ((tries & 255) == 0) yielding = std::chrono::steady_clock::now() - start > spin;
     }
 }
 
@@ -49,13 +61,10 @@ std::size_t usableCpus() {
     return static_cast<std::size_t>(std::max(1, CPU_COUNT(&set)));
 }
 
-// Idle workers sleep at once with more members than CPUs (a spinning worker would take the
-// CPU of the member it waits for) and under OMP_WAIT_POLICY=passive, which the tests set
-// because ctest runs two of them at a time on two cores.
-std::chrono::microseconds idleSpinFor(std::size_t members) {
+bool crowded(std::size_t members) {
     const char* policy = std::getenv("OMP_WAIT_POLICY");
     const bool passive = policy && std::string_view(policy) == "passive";
-    return passive || members > usableCpus() ? std::chrono::microseconds(0) : kIdleSpin;
+    return passive || members > usableCpus();
 }
 }  // namespace
 
@@ -73,7 +82,9 @@ bool WorkerTeam::inJob() {
 }
 
 WorkerTeam::WorkerTeam(std::size_t size)
-    : size_(size < 1 ? 1 : size), idleSpin_(idleSpinFor(size_)) {
+    : size_(size < 1 ? 1 : size),
+      idleSpin_(crowded(size_) ? std::chrono::microseconds(0) : kIdleSpin),
+      waitSpin_(crowded(size_) ? kCrowdedWaitSpin : kWaitSpin) {
     workers_.reserve(size_ - 1);
     for (std::size_t m = 1; m < size_; ++m) workers_.emplace_back([this, m] { workerLoop(m); });
 }
@@ -103,7 +114,7 @@ void WorkerTeam::runErased(void* job, Invoke invoke) {
         invoke(job, 0);
     }
     const auto others = static_cast<std::uint32_t>(size_ - 1);
-    spinUntil([&] { return finished_.value.load(std::memory_order_acquire) == others; });
+    spinUntil([&] { return finished_.value.load(std::memory_order_acquire) == others; }, waitSpin_);
 }
 
 void WorkerTeam::workerLoop(std::size_t member) {
@@ -140,7 +151,8 @@ void WorkerTeam::barrier() {
         barrierReleases_.value.fetch_add(1, std::memory_order_release);
         return;
     }
-    spinUntil([&] { return barrierReleases_.value.load(std::memory_order_acquire) != passed; });
+    spinUntil([&] { return barrierReleases_.value.load(std::memory_order_acquire) != passed; },
+              waitSpin_);
 }
 
 }  // namespace grains

@@ -68,6 +68,7 @@ class WorkerTeam {
 
     std::size_t size_;
     std::chrono::microseconds idleSpin_;  // how long an idle worker spins before it sleeps
+    std::chrono::microseconds waitSpin_;  // how long a waiting member spins before it yields
     Dispatch dispatch_;
     Counter finished_;         // members done with the current job
     Counter barrierArrived_;   // members at the current barrier

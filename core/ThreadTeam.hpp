@@ -63,6 +63,16 @@ void inTeam(int threads, Body&& body) {
     });
 }
 
+namespace thread_team_detail {
+// part(t, begin, end) on each thread t of a team, for its part of [0, n) in the static split.
+template <class Part>
+void inParts(int threads, std::size_t n, Part&& part) {
+    inTeam(threads, [&](std::size_t t, std::size_t team, auto&&) {
+        part(t, splitEdge(n, t, team), splitEdge(n, t + 1, team));
+    });
+}
+}  // namespace thread_team_detail
+
 // body(i) for i in [0, n), split statically over `threads`. For bodies whose result does
 // not depend on the split (elementwise, or fixed blocks).
 template <class Body>
@@ -71,9 +81,8 @@ void parallelFor(int threads, std::size_t n, Body&& body) {
         for (std::size_t i = 0; i < n; ++i) body(i);
         return;
     }
-    inTeam(threads, [&](std::size_t t, std::size_t team, auto&&) {
-        const std::size_t end = thread_team_detail::splitEdge(n, t + 1, team);
-        for (std::size_t i = thread_team_detail::splitEdge(n, t, team); i < end; ++i) body(i);
+    thread_team_detail::inParts(threads, n, [&](std::size_t, std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i) body(i);
     });
 }
 
@@ -90,11 +99,9 @@ double parallelMax(int threads, std::size_t n, Value&& value) {
         double value = 0.0;
     };
     std::vector<Partial> partial(static_cast<std::size_t>(threads));
-    inTeam(threads, [&](std::size_t t, std::size_t team, auto&&) {
-        const std::size_t end = thread_team_detail::splitEdge(n, t + 1, team);
+    thread_team_detail::inParts(threads, n, [&](std::size_t t, std::size_t begin, std::size_t end) {
         double m = 0.0;
-        for (std::size_t i = thread_team_detail::splitEdge(n, t, team); i < end; ++i)
-            m = std::max(m, value(i));
+        for (std::size_t i = begin; i < end; ++i) m = std::max(m, value(i));
         partial[t].value = m;
     });
     for (const Partial& p : partial) largest = std::max(largest, p.value);

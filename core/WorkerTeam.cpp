@@ -31,21 +31,27 @@ inline void cpuRelax() {
 #endif
 }
 
-// Spins until done() holds, yielding at every try once `spin` has passed.
-template <class Done>
-void spinUntil(Done&& done, std::chrono::microseconds spin) {
+// Spins until done() holds; once `spin` has passed, calls slow() before each further try.
+template <class Done, class Slow>
+void spinThen(Done&& done, std::chrono::microseconds spin, Slow&& slow) {
     if (done()) return;
     const auto start = std::chrono::steady_clock::now();
-    bool yielding = false;
+    bool spun = false;
     for (int tries = 1; !done(); ++tries) {
-        if (yielding) {
-            std::this_thread::yield();
+        if (spun) {
+            slow();
             continue;
         }
         cpuRelax();
         // The clock only every 256 tries: a read costs ~20 ns.
-        if ((tries & 255) == 0) yielding = std::chrono::steady_clock::now() - start > spin;
+        if ((tries & 255) == 0) spun = std::chrono::steady_clock::now() - start > spin;
     }
+}
+
+// Spins until done() holds, yielding at every try once `spin` has passed.
+template <class Done>
+void spinUntil(Done&& done, std::chrono::microseconds spin) {
+    spinThen(done, spin, [] { std::this_thread::yield(); });
 }
 
 struct InJob {
@@ -120,19 +126,15 @@ void WorkerTeam::runErased(void* job, Invoke invoke) {
 void WorkerTeam::workerLoop(std::size_t member) {
     std::uint32_t seen = 0;
     for (;;) {
-        std::uint32_t now = dispatch_.generation.load(std::memory_order_acquire);
-        const auto idleSince = std::chrono::steady_clock::now();
-        for (int tries = 0; now == seen; ++tries) {
-            cpuRelax();
-            // The clock only every 256 tries: a read costs ~20 ns.
-            if ((tries & 255) == 255 && std::chrono::steady_clock::now() - idleSince > idleSpin_) {
+        std::uint32_t now = seen;
+        spinThen(
+            [&] { return (now = dispatch_.generation.load(std::memory_order_acquire)) != seen; },
+            idleSpin_, [&] {  // sleep until the next job (a futex)
                 dispatch_.sleepers.fetch_add(1, std::memory_order_seq_cst);
                 if (dispatch_.generation.load(std::memory_order_seq_cst) == seen)
                     dispatch_.generation.wait(seen, std::memory_order_seq_cst);
                 dispatch_.sleepers.fetch_sub(1, std::memory_order_relaxed);
-            }
-            now = dispatch_.generation.load(std::memory_order_acquire);
-        }
+            });
         seen = now;
         if (dispatch_.stop) return;
         {

@@ -250,3 +250,52 @@ def tile_lammps_data(src, k, dst):
             int(t[0]) + off, t[1], t[2], t[3], float(t[4]) + a * lx, float(t[5]) + b * ly, t[6]))
         f.write("\nVelocities\n\n")
         tiles(vels, lambda t, off, a, b: "%d %s\n" % (int(t[0]) + off, " ".join(t[1:])))
+
+
+# The vCPU probes of bench/vcpu_sharing and bench/thread_phases.
+
+def find_probe(explicit, grains):
+    candidates = [explicit] if explicit else [
+        os.path.join(os.path.dirname(grains), "bench", "grains_vcpu_probe")]
+    for p in candidates:
+        if os.access(p, os.X_OK):
+            return p
+    raise SystemExit("no grains_vcpu_probe at %s (build the bench tree, or pass --probe)"
+                     % candidates[0])
+
+
+def probe_on(cpus, probe, args):
+    """Starts the probe on every CPU of `cpus` at once; their rates, in that order."""
+    procs = [subprocess.Popen(["taskset", "-c", str(c), probe] + args, stdout=subprocess.PIPE,
+                              text=True) for c in cpus]
+    rates = []
+    for p in procs:
+        out, _ = p.communicate()
+        if p.returncode != 0:
+            raise RuntimeError("grains_vcpu_probe %s failed (%d)" % (" ".join(args), p.returncode))
+        rates.append(float(out))
+    return rates
+
+
+def probe_values(cpus, probe, args):
+    """Runs the probe once, allowed on every CPU of `cpus`; the numbers it prints."""
+    out = subprocess.run(["taskset", "-c", ",".join(str(c) for c in cpus), probe] + args,
+                         stdout=subprocess.PIPE, text=True)
+    if out.returncode != 0:
+        raise RuntimeError("grains_vcpu_probe %s failed (%d)" % (" ".join(args), out.returncode))
+    return [float(v) for v in out.stdout.split()]
+
+
+def step_cost(cpus, grains, scenes, n, steps, workdir):
+    """(ns per particle-step with a thread per CPU of `cpus`, the build line grains printed)."""
+    times, build = {}, "?"
+    where = ",".join(str(c) for c in cpus)
+    for s in (1, 1 + steps):
+        out = os.path.join(workdir, "out_%s.h5" % where)
+        log = os.path.join(workdir, "log_%s.txt" % where)
+        cmd = ["taskset", "-c", where, grains, "run", scenes[s], "--threads", str(len(cpus)),
+               "--out", out, "--force", "--no-progress"]
+        with open(log, "w") as err:
+            times[s] = run_timed(cmd, stdout=subprocess.DEVNULL, stderr=err).wall
+        build = build_line(log, build)
+    return (times[1 + steps] - times[1]) / (n * steps) * 1e9, build

@@ -31,9 +31,13 @@ void VerletList::setHistoryComponents(int components) {
 void VerletList::build(const ParticleStore& p, const Box& box, double skin, int threads,
                        std::span<const double> rowShares) {
     const std::size_t n = p.size();
-    // The gather table is rebuilt below: free it first, so that the peak of a build (old
+    // The gather table is rebuilt below, every entry written. Up to kKeptGatherTableBytes
+    // it is refilled in place; a larger one is freed first, so that the peak of a build (old
     // and new pairs with their history alive together) does not also hold it.
-    releaseGatherTable();
+    if (gatherSlots.capacity() * sizeof(std::int32_t) > kKeptGatherTableBytes)
+        releaseGatherTable();
+    else
+        gatherSlots.clear();  // keeps the storage; resize() then neither copies nor zeroes
     const double rmax = parallelMax(threads, n, [&](std::size_t i) { return p.radius[i]; });
     usedCells_ = grid_.bin(p.x.data(), p.y.data(), n, box, 2.0 * rmax + skin);
 

@@ -169,6 +169,34 @@ TEST(VerletList, CellBuildEqualsBruteForceInSeveralBoxShapes) {
     }
 }
 
+// A rebuild refills a small gather table in the storage of the last one (VerletList::
+// kKeptGatherTableBytes): after a build with a large skin (many pairs) one with the usual
+// skin writes a smaller table over the larger one's entries, and must leave exactly a
+// fresh list's table, on one thread and on two.
+TEST(VerletList, RebuildRefillsTheGatherTableInPlaceAsAFreshListWould) {
+    const Box box{30.0, 30.0};
+    const ParticleStore p = scatter(700, box.lx, box.ly, 5);
+    for (const int threads : {1, 2}) {
+        VerletList l;
+        l.build(p, box, 1.5, threads);
+        const std::int32_t* storage = l.gatherSlots.data();
+        const std::size_t before = l.gatherSlots.size();
+        l.build(p, box, 0.3, threads);
+        VerletList fresh;
+        fresh.build(p, box, 0.3, threads);
+        ASSERT_LT(l.gatherSlots.size(), before) << threads << " threads";
+        EXPECT_EQ(l.gatherSlots.data(), storage) << threads << " threads";
+        EXPECT_TRUE(std::equal(l.gatherSlots.begin(), l.gatherSlots.end(),
+                               fresh.gatherSlots.begin(), fresh.gatherSlots.end()))
+            << threads << " threads";
+        EXPECT_TRUE(std::equal(l.gatherStart.begin(), l.gatherStart.end(),
+                               fresh.gatherStart.begin(), fresh.gatherStart.end()))
+            << threads << " threads";
+        EXPECT_EQ(l.chunkBlocks, fresh.chunkBlocks) << threads << " threads";
+        expectConsistentLayout(l, p.size(), "refilled on " + std::to_string(threads) + " threads");
+    }
+}
+
 // Histories are keyed by (i, j): a rebuild after the disks moved keeps them for pairs
 // that are still listed, sets 0 for new pairs, and drops the others. Both kinds (1 and 2
 // components), and a rebuild without history.

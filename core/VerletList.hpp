@@ -60,14 +60,14 @@ class VerletList {
     void releaseGatherTable();
     // A build refills a gather table up to this size in its own storage: no unmapping, no
     // fresh pages to fault in and zero, and with a stable split each thread rewrites lines
-    // it wrote last time instead of lines another core zeroed. The relax scene at 102,400
-    // disks (a 2.7 MB table), window cost: 34.2 -> 33.0 ns per particle-step on one thread,
-    // 20.1 -> 18.1 on two. A larger table no longer stays in cache between builds, and its
-    // stale lines come from memory before each write: at 409,600 disks (10.6 MB) one thread
-    // ran 2-4% slower refilling it (two threads 5% faster). Freed before each build
-    // instead, it is not part of the build's peak either (old and new pairs with their
-    // history alive together; at 1,638,400 disks it would add 31 bytes per particle there).
-    static constexpr std::size_t kKeptGatherTableBytes = std::size_t{8} << 20;
+    // it wrote last time instead of lines another core zeroed. Relax scene, window cost,
+    // interleaved: 102,400 disks (a 2.7 MB table) 34.2 -> 33.0 ns per particle-step on one
+    // thread, 20.1 -> 18.1 on two; 409,600 (10.6 MB, peak RSS 310 -> 339 bytes per
+    // particle) 45.6 -> 45.9 and 27.5 -> 26.2. A larger table is freed before each build,
+    // so that the build's peak (old and new pairs with their history alive together) does
+    // not hold it: at 1,638,400 disks keeping it would add 31 bytes per particle there
+    // (295 -> 327) and gain 1% of the step.
+    static constexpr std::size_t kKeptGatherTableBytes = std::size_t{32} << 20;
     // Frees the storage kept for the next build (the history before last).
     void releaseSpare();
     // Points the gather table at a pair-force storage of `slots` slots of kPairBlock pairs

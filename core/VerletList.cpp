@@ -133,8 +133,11 @@ void VerletList::mergeHistory(const AlignedBuffer<std::int32_t>& oldI,
     const std::size_t n = rowStart.size() - 1, oldPairs = oldI.size();
     auto oldKey = [&](std::size_t o) { return pairKey(oldI[o], oldJ[o]); };
     // Blocks of rows merge independently: each finds its first old pair by bisection (the
-    // old list is sorted by key too), then walks both lists in step.
-    constexpr std::size_t kRows = 4096;
+    // old list is sorted by key too), then walks both lists in step. Small blocks, so that
+    // the threads' halves come out even: the relax scene at 25,600 disks on two threads
+    // merged in 337-345 us per build with 4,096 rows (7 blocks), 273-286 with 256-1,024
+    // (one thread 480 either way).
+    constexpr std::size_t kRows = 512;
     const std::size_t blocks = (n + kRows - 1) / kRows;
     parallelFor(threads, blocks, [&](std::size_t b) {
         const std::size_t i0 = b * kRows, i1 = std::min(n, i0 + kRows);

@@ -128,9 +128,17 @@ void Engine::planForcePass() {
 }
 
 void Engine::sizePairScratch() {
-    // One record per pair of the slots, then the padding's: zeros.
+    // One record per pair of the slots, then the padding's: zeros. Nothing is read before
+    // the kernel writes it, so a growth neither copies the old records nor grows by a
+    // little at a time: on two threads the slot count changes from one plan to the next,
+    // and those copies had cost 30-70 us per list build (25,600 / 102,400 disks).
     const std::size_t records = schedule_.slotCount() * kPairBlock + 1;
-    pairForce_.resize(force_record::kDoubles * records);
+    const std::size_t doubles = force_record::kDoubles * records;
+    if (pairForce_.capacity() < doubles) {
+        pairForce_.clear();
+        pairForce_.reserve(doubles + doubles / 4);
+    }
+    pairForce_.resize(doubles);
     force_record::store(force_record::at(pairForce_.data(), records - 1), 0.0, 0.0, 0.0);
 }
 

@@ -53,13 +53,14 @@ void VerletList::setHistoryComponents(int components) {
 void VerletList::build(const ParticleStore& p, const Box& box, double skin, int threads,
                        std::span<const double> rowShares) {
     const std::size_t n = p.size();
-    // The gather table is rebuilt below, every entry written. Up to kKeptGatherTableBytes
-    // it is refilled in place; a larger one is freed first, so that the peak of a build (old
-    // and new pairs with their history alive together) does not also hold it.
-    if (gatherSlots.capacity() * sizeof(std::int32_t) > kKeptGatherTableBytes)
-        releaseGatherTable();
-    else
+    // The gather table is rebuilt below, every entry written: refilled in place, or freed
+    // first for a large list (kKeptStorageParticles), so that the build's peak does not
+    // also hold it.
+    const bool keepStorage = n <= kKeptStorageParticles;
+    if (keepStorage)
         gatherSlots.clear();  // keeps the storage; resize() then neither copies nor zeroes
+    else
+        releaseGatherTable();
     const double rmax = parallelMax(threads, n, [&](std::size_t i) { return p.radius[i]; });
     usedCells_ = grid_.bin(p.x.data(), p.y.data(), n, box, 2.0 * rmax + skin);
 
@@ -69,6 +70,8 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     AlignedBuffer<std::int32_t> newRowStart(n + 1);  // counts, then their prefix sum
     prefaultForWrite(newRowStart, n + 1);
     AlignedBuffer<std::int32_t> newJ;
+    newJ.swap(spare_.pairJ);
+    newJ.clear();
     newRowStart[0] = 0;
     {  // the search copies particle fields into the spare storage, which the merge takes
         const PartnerSearch search(p, box, skin, usedCells_ ? &grid_ : nullptr, threads,
@@ -94,7 +97,9 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
             search.rows(i0, i1, mine, newRowStart.data() + 1);
             serial([&] {
                 for (std::size_t i = 0; i < n; ++i) newRowStart[i + 1] += newRowStart[i];
-                newJ.resize(static_cast<std::size_t>(newRowStart[n]));
+                const auto found = static_cast<std::size_t>(newRowStart[n]);
+                if (keepStorage && newJ.capacity() < found) newJ.reserve(found + found / 8);
+                newJ.resize(found);
                 prefaultForWrite(newJ, newJ.size());
             });
             std::copy(mine.begin(), mine.end(), newJ.begin() + newRowStart[i0]);
@@ -103,8 +108,9 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     const std::size_t pairs = newJ.size();
 
     grid_.release();
-    {  // the old list lives only for the merge
-        AlignedBuffer<std::int32_t> oldI, oldJ;
+    AlignedBuffer<std::int32_t> oldI;  // its storage is the new pairI's
+    {  // the rest of the old list lives only for the merge
+        AlignedBuffer<std::int32_t> oldJ;
         AlignedBuffer<double> oldH0, oldH1;
         oldI.swap(pairI);
         oldJ.swap(pairJ);
@@ -118,8 +124,17 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
         // keeps the search's).
         if (oldH0.capacity() > 0) spare_.history[0].swap(oldH0);
         if (oldH1.capacity() > 0) spare_.history[1].swap(oldH1);
+        if (keepStorage) spare_.pairJ.swap(oldJ);
     }
-    // The first members follow from the row starts; filled once the old list is freed.
+    // The first members follow from the row starts; filled once the old list is freed
+    // (into the old first members' storage for a small list).
+    if (keepStorage) pairI.swap(oldI);
+    AlignedBuffer<std::int32_t>().swap(oldI);
+    pairI.clear();
+    if (keepStorage && pairI.capacity() < pairs) {
+        AlignedBuffer<std::int32_t>().swap(pairI);  // a growth need not copy the old ones
+        pairI.reserve(pairs + pairs / 8);
+    }
     pairI.resize(pairs);
     prefaultForWrite(pairI, pairs);
     parallelFor(threads, n, [&](std::size_t i) {
@@ -315,6 +330,7 @@ void VerletList::releaseGatherTable() {
 
 void VerletList::releaseSpare() {
     for (auto& h : spare_.history) AlignedBuffer<double>().swap(h);
+    AlignedBuffer<std::int32_t>().swap(spare_.pairJ);
 }
 
 void VerletList::placePairForces(std::span<const std::int32_t> blockSlots, std::size_t slots,

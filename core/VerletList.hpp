@@ -58,17 +58,17 @@ class VerletList {
     // Frees the gather table and chunkBlocks (26 bytes per particle), until the next
     // buildGatherTable.
     void releaseGatherTable();
-    // A build refills a gather table up to this size in its own storage: no unmapping, no
-    // fresh pages to fault in and zero, and with a stable split each thread rewrites lines
-    // it wrote last time instead of lines another core zeroed. Relax scene, window cost,
-    // interleaved: 102,400 disks (a 2.7 MB table) 34.2 -> 33.0 ns per particle-step on one
-    // thread, 20.1 -> 18.1 on two; 409,600 (10.6 MB, peak RSS 310 -> 339 bytes per
-    // particle) 45.6 -> 45.9 and 27.5 -> 26.2. A larger table is freed before each build,
-    // so that the build's peak (old and new pairs with their history alive together) does
-    // not hold it: at 1,638,400 disks keeping it would add 31 bytes per particle there
-    // (295 -> 327) and gain 1% of the step.
-    static constexpr std::size_t kKeptGatherTableBytes = std::size_t{32} << 20;
-    // Frees the storage kept for the next build (the history before last).
+    // Up to this many particles a build reuses the storage of the last one for the gather
+    // table and the second members (kept as spare until then): no unmapping, no fresh
+    // pages to fault in and zero, and with a stable split each thread rewrites lines it
+    // wrote last time instead of lines another core zeroed. Relax scene, window cost,
+    // interleaved, one / two threads: 102,400 disks 34.2 -> 33.0 / 20.1 -> 18.1 ns per
+    // particle-step (the table), 409,600 42.0 -> 39.4 / 23.6 -> 21.7 (the second members).
+    // Beyond it both are freed: the memory between builds is then the run's peak, and at
+    // 1,638,400 disks the table would add 31 bytes per particle to it (295 -> 327) and the
+    // second members 12 (-> 307).
+    static constexpr std::size_t kKeptStorageParticles = std::size_t{1} << 20;
+    // Frees the storage kept for the next build (the history and second members before last).
     void releaseSpare();
     // Points the gather table at a pair-force storage of `slots` slots of kPairBlock pairs
     // (ForcePassSchedule): pair k's entry becomes blockSlots[k / kPairBlock] kPairBlock +
@@ -103,11 +103,13 @@ class VerletList {
                       const AlignedBuffer<std::int32_t>& oldJ, const AlignedBuffer<double>& oldH0,
                       const AlignedBuffer<double>& oldH1, int threads);
 
-    // The storage of the history before last: the next build's search copies particle
-    // fields into it and its merge writes the new history there, so that a rebuild does
-    // not fault fresh pages in for either. A copy of the list starts without it.
+    // The storage of the history and the second members before last: the next build's
+    // search copies particle fields into the history's and its pairs into pairJ's, and its
+    // merge writes the new history there, so that a rebuild does not fault fresh pages in
+    // for these, nor unmap the old ones. A copy of the list starts without it.
     struct SpareStorage {
         std::array<AlignedBuffer<double>, 2> history;
+        AlignedBuffer<std::int32_t> pairJ;
         SpareStorage() = default;
         SpareStorage(const SpareStorage&) {}
         SpareStorage& operator=(const SpareStorage&) { return *this; }

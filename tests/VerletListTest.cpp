@@ -169,10 +169,10 @@ TEST(VerletList, CellBuildEqualsBruteForceInSeveralBoxShapes) {
     }
 }
 
-// A rebuild refills a small gather table in the storage of the last one (VerletList::
-// kKeptGatherTableBytes): after a build with a large skin (many pairs) one with the usual
-// skin writes a smaller table over the larger one's entries, and must leave exactly a
-// fresh list's table, on one thread and on two.
+// A rebuild of a small list refills the gather table and the pair indices in the storage
+// of the last ones (VerletList::kKeptStorageParticles): after a build with a large skin
+// (many pairs) one with the usual skin writes fewer entries over the larger ones, and must
+// leave exactly a fresh list's pairs and table, on one thread and on two.
 TEST(VerletList, RebuildRefillsTheGatherTableInPlaceAsAFreshListWould) {
     const Box box{30.0, 30.0};
     const ParticleStore p = scatter(700, box.lx, box.ly, 5);
@@ -185,6 +185,9 @@ TEST(VerletList, RebuildRefillsTheGatherTableInPlaceAsAFreshListWould) {
         VerletList fresh;
         fresh.build(p, box, 0.3, threads);
         ASSERT_LT(l.gatherSlots.size(), before) << threads << " threads";
+        EXPECT_EQ(listedPairs(l), listedPairs(fresh)) << threads << " threads";
+        l.build(p, box, 0.3, threads);  // now into the spare second members of the first
+        EXPECT_EQ(listedPairs(l), listedPairs(fresh)) << threads << " threads, again";
         EXPECT_EQ(l.gatherSlots.data(), storage) << threads << " threads";
         EXPECT_TRUE(std::equal(l.gatherSlots.begin(), l.gatherSlots.end(),
                                fresh.gatherSlots.begin(), fresh.gatherSlots.end()))

@@ -108,8 +108,10 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     const std::size_t pairs = newJ.size();
 
     grid_.release();
-    AlignedBuffer<std::int32_t> oldI;  // its storage is the new pairI's
-    {  // the rest of the old list lives only for the merge
+    // The old list lives only for the merge, but for its first members' storage, which
+    // may become the new ones'.
+    AlignedBuffer<std::int32_t> oldI;
+    {
         AlignedBuffer<std::int32_t> oldJ;
         AlignedBuffer<double> oldH0, oldH1;
         oldI.swap(pairI);

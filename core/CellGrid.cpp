@@ -13,7 +13,8 @@ bool CellGrid::bin(const double* x, const double* y, std::size_t n, const Box& b
     ny_ = static_cast<int>(std::floor(box.ly / minCellSize));
     if (nx_ < 3 || ny_ < 3) return false;
     const std::size_t cells = static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_);
-    // Released after each list build: its arrays are fresh memory every time.
+    // Released after each build of a large list (VerletList::kKeptStorageParticles): its
+    // arrays are then fresh memory, made resident in one call each.
     reserveResident(cellOfParticle_, n);
     reserveResident(cellStart_, cells + 1);
     reserveResident(members_, n);

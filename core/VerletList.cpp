@@ -67,12 +67,16 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     // One search: the rows are split over the threads (by rowShares), each appends its
     // rows' partners to its own buffer, and the buffers are copied in row order into the
     // list. A row's partners depend on the row only: the same list for any split.
-    AlignedBuffer<std::int32_t> newRowStart(n + 1);  // counts, then their prefix sum
+    AlignedBuffer<std::int32_t> newRowStart;  // counts, then their prefix sum
+    newRowStart.swap(spare_.rowStart);
+    newRowStart.resize(n + 1);
     prefaultForWrite(newRowStart, n + 1);
     AlignedBuffer<std::int32_t> newJ;
     newJ.swap(spare_.pairJ);
     newJ.clear();
     newRowStart[0] = 0;
+    if (keepStorage && spare_.searchBuffers.size() < static_cast<std::size_t>(threads))
+        spare_.searchBuffers.resize(static_cast<std::size_t>(threads));
     {  // the search copies particle fields into the spare storage, which the merge takes
         const PartnerSearch search(p, box, skin, usedCells_ ? &grid_ : nullptr, threads,
                                    spare_.history[0]);
@@ -87,12 +91,19 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
             // On this thread's stack: a search resizes its buffer twice per row, and buffers
             // side by side in one array shared their cache line, which two threads then
             // passed back and forth (two threads searched each row 1.7x slower than one).
+            // (The spare's is swapped in and out, its header touched only then.)
             AlignedBuffer<std::int32_t> mine;
+            const bool spareMine = keepStorage && t < spare_.searchBuffers.size();
+            if (spareMine) mine.swap(spare_.searchBuffers[t]);
+            mine.clear();
             // Room for this share of the previous list's pairs and a margin (it grows if not).
             const auto expected = static_cast<std::size_t>(
                 static_cast<double>(pairJ.size()) * static_cast<double>(i1 - i0) /
                 static_cast<double>(std::max<std::size_t>(1, n)));
-            mine.reserve(expected + expected / 4);
+            if (mine.capacity() < expected) {
+                AlignedBuffer<std::int32_t>().swap(mine);  // a growth need not copy
+                mine.reserve(expected + expected / 4);
+            }
             prefaultForWrite(mine, expected);
             search.rows(i0, i1, mine, newRowStart.data() + 1);
             serial([&] {
@@ -103,11 +114,12 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
                 prefaultForWrite(newJ, newJ.size());
             });
             std::copy(mine.begin(), mine.end(), newJ.begin() + newRowStart[i0]);
+            if (spareMine) mine.swap(spare_.searchBuffers[t]);
         });
     }
     const std::size_t pairs = newJ.size();
 
-    grid_.release();
+    if (!keepStorage) grid_.release();
     // The old list lives only for the merge, but for its first members' storage, which
     // may become the new ones'.
     AlignedBuffer<std::int32_t> oldI;
@@ -118,8 +130,9 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
         oldJ.swap(pairJ);
         oldH0.swap(history0);
         oldH1.swap(history1);
-        rowStart.swap(newRowStart);
-        AlignedBuffer<std::int32_t>().swap(newRowStart);  // now the old row starts
+        rowStart.swap(newRowStart);  // newRowStart: now the old row starts
+        if (keepStorage) spare_.rowStart.swap(newRowStart);
+        AlignedBuffer<std::int32_t>().swap(newRowStart);
         pairJ.swap(newJ);
         mergeHistory(oldI, oldJ, oldH0, oldH1, threads);
         // The old history's storage is the next build's (without history the spare
@@ -273,7 +286,10 @@ void VerletList::buildGatherTable(std::size_t n, int threads) {
         }
     };
     // Slots per particle, then per block (its busiest lane), then their prefix sum.
-    AlignedBuffer<std::int32_t> cursor(n);  // every entry is written by its chunk first
+    AlignedBuffer<std::int32_t> cursor;  // every entry is written by its chunk first
+    const bool keepCursor = n <= kKeptStorageParticles;
+    if (keepCursor) cursor.swap(spare_.gatherCursor);
+    cursor.resize(n);
     prefaultForWrite(cursor, n);
     gatherStart.resize(blocks + 1);
     gatherStart[0] = 0;
@@ -322,6 +338,7 @@ void VerletList::buildGatherTable(std::size_t n, int threads) {
         });
         for (std::size_t k = own0; k < own1; k = (k / kPairBlock + 1) * kPairBlock) need(k);
     });
+    if (keepCursor) spare_.gatherCursor.swap(cursor);
 }
 
 void VerletList::releaseGatherTable() {
@@ -331,8 +348,8 @@ void VerletList::releaseGatherTable() {
 }
 
 void VerletList::releaseSpare() {
-    for (auto& h : spare_.history) AlignedBuffer<double>().swap(h);
-    AlignedBuffer<std::int32_t>().swap(spare_.pairJ);
+    spare_ = SpareStorage{};
+    grid_.release();
 }
 
 void VerletList::placePairForces(std::span<const std::int32_t> blockSlots, std::size_t slots,

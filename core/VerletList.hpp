@@ -59,7 +59,8 @@ class VerletList {
     // buildGatherTable.
     void releaseGatherTable();
     // Up to this many particles a build reuses the storage of the last one for the gather
-    // table and the second members (kept as spare until then): no unmapping, no fresh
+    // table, the pair indices, the row starts, the cell binning and its own scratch (kept
+    // as spare until then, SpareStorage): no unmapping, no fresh
     // pages to fault in and zero, and with a stable split each thread rewrites lines it
     // wrote last time instead of lines another core zeroed. Relax scene, window cost,
     // interleaved, one / two threads: 102,400 disks 34.2 -> 33.0 / 20.1 -> 18.1 ns per
@@ -68,7 +69,7 @@ class VerletList {
     // 1,638,400 disks the table would add 31 bytes per particle to it (295 -> 327) and the
     // second members 12 (-> 307).
     static constexpr std::size_t kKeptStorageParticles = std::size_t{1} << 20;
-    // Frees the storage kept for the next build (the history and second members before last).
+    // Frees the storage kept for the next build (SpareStorage below) and the cell binning.
     void releaseSpare();
     // Points the gather table at a pair-force storage of `slots` slots of kPairBlock pairs
     // (ForcePassSchedule): pair k's entry becomes blockSlots[k / kPairBlock] kPairBlock +
@@ -103,13 +104,16 @@ class VerletList {
                       const AlignedBuffer<std::int32_t>& oldJ, const AlignedBuffer<double>& oldH0,
                       const AlignedBuffer<double>& oldH1, int threads);
 
-    // The storage of the history and the second members before last: the next build's
-    // search copies particle fields into the history's and its pairs into pairJ's, and its
-    // merge writes the new history there, so that a rebuild does not fault fresh pages in
-    // for these, nor unmap the old ones. A copy of the list starts without it.
+    // The storage of the history before last: the next build's search copies particle
+    // fields into it and its merge writes the new history there, so that a rebuild does
+    // not fault fresh pages in for either, nor unmap the old ones. For a small list
+    // (kKeptStorageParticles) also that of the other arrays a build writes in full: the
+    // second members and row starts before last, the search's buffers (one per thread)
+    // and the gather table's slot counts. A copy of the list starts without it.
     struct SpareStorage {
         std::array<AlignedBuffer<double>, 2> history;
-        AlignedBuffer<std::int32_t> pairJ;
+        AlignedBuffer<std::int32_t> pairJ, rowStart, gatherCursor;
+        std::vector<AlignedBuffer<std::int32_t>> searchBuffers;
         SpareStorage() = default;
         SpareStorage(const SpareStorage&) {}
         SpareStorage& operator=(const SpareStorage&) { return *this; }

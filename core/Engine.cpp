@@ -106,7 +106,8 @@ void Engine::rebuildList() {
     // release and a fresh allocation (page faults) at every rebuild.
     const bool sortDue = settings_.sortEvery > 0 &&
                          (list_.builds() == 0 || step_ - lastSortStep_ >= settings_.sortEvery);
-    if (sortDue && sortGrid_.bin(p_.x.data(), p_.y.data(), n, box_, 2.0 * rmax_ + settings_.skin)) {
+    if (sortDue && sortGrid_.bin(p_.x.data(), p_.y.data(), n, box_, 2.0 * rmax_ + settings_.skin,
+                                 settings_.threads)) {
         const auto& order = sortGrid_.members();
         p_.permute(order);
         list_.relabel(order);

@@ -62,7 +62,7 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     else
         releaseGatherTable();
     const double rmax = parallelMax(threads, n, [&](std::size_t i) { return p.radius[i]; });
-    usedCells_ = grid_.bin(p.x.data(), p.y.data(), n, box, 2.0 * rmax + skin);
+    usedCells_ = grid_.bin(p.x.data(), p.y.data(), n, box, 2.0 * rmax + skin, threads);
 
     // One search: the rows are split over the threads (by rowShares), each appends its
     // rows' partners to its own buffer, and the buffers are copied in row order into the

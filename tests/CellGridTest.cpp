@@ -40,5 +40,31 @@ TEST(CellGrid, BinsEveryParticleInItsCellInParticleOrder) {
     }
 }
 
+// On a team the threads count, sum and place parts of the particles and of the cells:
+// the binning must be one thread's, entry for entry, whatever the team's size.
+TEST(CellGrid, BinsTheSameOnAnyNumberOfThreads) {
+    for (const std::int64_t n : {50, 3000, 20000}) {
+        const testing::RandomScene scene =
+            testing::randomScene(n, 0.8, static_cast<std::uint64_t>(n) + 7);
+        const ParticleStore& p = scene.particles;
+        CellGrid one;
+        ASSERT_TRUE(one.bin(p.x.data(), p.y.data(), p.size(), scene.box, 1.7));
+        const int cells = one.nx() * one.ny();
+        for (const int threads : {2, 3}) {
+            CellGrid team;
+            ASSERT_TRUE(team.bin(p.x.data(), p.y.data(), p.size(), scene.box, 1.7, threads));
+            ASSERT_EQ(team.nx(), one.nx());
+            ASSERT_EQ(team.ny(), one.ny());
+            for (int c = 0; c <= cells; ++c)
+                ASSERT_EQ(team.start(c), one.start(c)) << n << " disks, " << threads << " threads";
+            for (std::size_t i = 0; i < p.size(); ++i) {
+                ASSERT_EQ(team.cellOf(i), one.cellOf(i));
+                ASSERT_EQ(team.members()[i], one.members()[i])
+                    << n << " disks, " << threads << " threads, member " << i;
+            }
+        }
+    }
+}
+
 }  // namespace
 }  // namespace grains

@@ -56,7 +56,10 @@ void CellGrid::binOnTeam(const double* x, const double* y, std::size_t n, double
     const std::size_t cells = static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_);
     cellStart_.resize(cells + 1);
     members_.resize(n);
-    std::vector<AlignedBuffer<std::int32_t>>& counts = teamCounts_;
+    // Freed on return: the grid's own arrays live on through the search, and at 1,638,400
+    // disks these 2 x 3 MB held as well put the relax scene's peak at 299 bytes per
+    // particle instead of 295.
+    std::vector<AlignedBuffer<std::int32_t>> counts;
     std::vector<std::int32_t> partTotal;
     inTeam(threads, [&](std::size_t t, std::size_t team, auto&& serial) {
         serial([&] {

@@ -26,13 +26,11 @@ class CellGrid {
     std::int32_t start(int c) const { return cellStart_[static_cast<std::size_t>(c)]; }
     const AlignedBuffer<std::int32_t>& members() const { return members_; }
 
-    // Frees the binning (8 bytes per particle, and a count per cell and thread) between
-    // uses; bin() allocates it again.
+    // Frees the binning (8 bytes per particle) between uses; bin() allocates it again.
     void release() {
         AlignedBuffer<std::int32_t>().swap(cellOfParticle_);
         std::vector<std::int32_t>().swap(cellStart_);
         AlignedBuffer<std::int32_t>().swap(members_);
-        std::vector<AlignedBuffer<std::int32_t>>().swap(teamCounts_);
     }
 
   private:
@@ -49,8 +47,6 @@ class CellGrid {
     // Written in full by bin(): no zero-fill first (AlignedBuffer).
     AlignedBuffer<std::int32_t> cellOfParticle_, members_;
     std::vector<std::int32_t> cellStart_;
-    // binOnTeam: per thread, its particles' count per cell, then their offset in the cell.
-    std::vector<AlignedBuffer<std::int32_t>> teamCounts_;
 };
 
 }  // namespace grains

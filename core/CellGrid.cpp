@@ -49,16 +49,16 @@ void CellGrid::binOnTeam(const double* x, const double* y, std::size_t n, double
     // binning was 14% of a list build's time on two threads at 1,638,400 disks; the relax
     // scene on two threads, window cost interleaved, two rounds: 1,638,400 25.6 / 24.8 ->
     // 24.6 / 24.1 ns per particle-step, 102,400 17.6 / 17.2 -> 17.0 / 16.8, 25,600 and
-    // 409,600 unchanged. (Before the list
-    // kept the grid's storage between builds, 409,600 ran 6% slower this way: the worker
-    // then wrote arrays that the main thread had just made resident.)
+    // 409,600 unchanged. (Before the list kept the grid's storage between builds, 409,600
+    // ran 6% slower this way: the worker then wrote arrays that the main thread had just
+    // made resident.)
     using thread_team_detail::splitEdge;
     const std::size_t cells = static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_);
     cellStart_.resize(cells + 1);
     members_.resize(n);
     // Freed on return: the grid's own arrays live on through the search, and at 1,638,400
     // disks these 2 x 3 MB held as well put the relax scene's peak at 299 bytes per
-    // particle instead of 295.
+    // particle instead of 297.
     std::vector<AlignedBuffer<std::int32_t>> counts;
     std::vector<std::int32_t> partTotal;
     inTeam(threads, [&](std::size_t t, std::size_t team, auto&& serial) {

@@ -21,22 +21,7 @@ bool CellGrid::bin(const double* x, const double* y, std::size_t n, const Box& b
     reserveResident(members_, n);
     cellOfParticle_.resize(n);
     const double sx = nx_ / box.lx, sy = ny_ / box.ly;
-    if (threads > 1) {
-        binOnTeam(x, y, n, sx, sy, threads);
-        return true;
-    }
-    cellStart_.assign(cells + 1, 0);
-    for (std::size_t i = 0; i < n; ++i) {
-        const int c = cellAt(x[i], y[i], sx, sy);
-        cellOfParticle_[i] = c;
-        ++cellStart_[static_cast<std::size_t>(c) + 1];
-    }
-    for (std::size_t c = 0; c < cells; ++c) cellStart_[c + 1] += cellStart_[c];
-    members_.resize(n);
-    std::vector<std::int32_t> fill(cellStart_.begin(), cellStart_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i)
-        members_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cellOfParticle_[i])]++)] =
-            static_cast<std::int32_t>(i);
+    binOnTeam(x, y, n, sx, sy, threads);  // one thread: in place, a plain counting sort
     return true;
 }
 

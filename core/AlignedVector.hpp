@@ -61,6 +61,24 @@ void reserveResident(V& v, std::size_t n) {
     prefaultForWrite(v, n);
 }
 
+// Room for n elements in v, whose old values need not be kept (v is left empty): a growth
+// allocates afresh, `slack` elements roomier, instead of copying the old ones over; a
+// shrink keeps the storage for the next growth.
+template <class V>
+void reserveDiscarding(V& v, std::size_t n, std::size_t slack) {
+    v.clear();
+    if (v.capacity() >= n) return;
+    V().swap(v);
+    v.reserve(n + slack);
+}
+
+// The same, then n elements (default-initialised for an AlignedBuffer: unwritten).
+template <class V>
+void resizeDiscarding(V& v, std::size_t n, std::size_t slack) {
+    reserveDiscarding(v, n, slack);
+    v.resize(n);
+}
+
 template <class T>
 struct AlignedAllocator {
     using value_type = T;

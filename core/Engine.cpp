@@ -135,11 +135,7 @@ void Engine::sizePairScratch() {
     // and those copies had cost 30-70 us per list build (25,600 / 102,400 disks).
     const std::size_t records = schedule_.slotCount() * kPairBlock + 1;
     const std::size_t doubles = force_record::kDoubles * records;
-    if (pairForce_.capacity() < doubles) {
-        pairForce_.clear();
-        pairForce_.reserve(doubles + doubles / 4);
-    }
-    pairForce_.resize(doubles);
+    resizeDiscarding(pairForce_, doubles, doubles / 4);
     force_record::store(force_record::at(pairForce_.data(), records - 1), 0.0, 0.0, 0.0);
 }
 

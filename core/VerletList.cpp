@@ -56,7 +56,7 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     // The gather table is rebuilt below, every entry written: refilled in place, or freed
     // first for a large list (kKeptStorageParticles), so that the build's peak does not
     // also hold it.
-    const bool keepStorage = n <= kKeptStorageParticles;
+    const bool keepStorage = keepsStorage(n);
     if (keepStorage)
         gatherSlots.clear();  // keeps the storage; resize() then neither copies nor zeroes
     else
@@ -73,7 +73,6 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     prefaultForWrite(newRowStart, n + 1);
     AlignedBuffer<std::int32_t> newJ;
     newJ.swap(spare_.pairJ);
-    newJ.clear();
     newRowStart[0] = 0;
     if (keepStorage && spare_.searchBuffers.size() < static_cast<std::size_t>(threads))
         spare_.searchBuffers.resize(static_cast<std::size_t>(threads));
@@ -95,22 +94,17 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
             AlignedBuffer<std::int32_t> mine;
             const bool spareMine = keepStorage && t < spare_.searchBuffers.size();
             if (spareMine) mine.swap(spare_.searchBuffers[t]);
-            mine.clear();
             // Room for this share of the previous list's pairs and a margin (it grows if not).
             const auto expected = static_cast<std::size_t>(
                 static_cast<double>(pairJ.size()) * static_cast<double>(i1 - i0) /
                 static_cast<double>(std::max<std::size_t>(1, n)));
-            if (mine.capacity() < expected) {
-                AlignedBuffer<std::int32_t>().swap(mine);  // a growth need not copy
-                mine.reserve(expected + expected / 4);
-            }
+            reserveDiscarding(mine, expected, expected / 4);
             prefaultForWrite(mine, expected);
             search.rows(i0, i1, mine, newRowStart.data() + 1);
             serial([&] {
                 for (std::size_t i = 0; i < n; ++i) newRowStart[i + 1] += newRowStart[i];
                 const auto found = static_cast<std::size_t>(newRowStart[n]);
-                if (keepStorage && newJ.capacity() < found) newJ.reserve(found + found / 8);
-                newJ.resize(found);
+                resizeDiscarding(newJ, found, keepStorage ? found / 8 : 0);
                 prefaultForWrite(newJ, newJ.size());
             });
             std::copy(mine.begin(), mine.end(), newJ.begin() + newRowStart[i0]);
@@ -145,12 +139,7 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     // (into the old first members' storage for a small list).
     if (keepStorage) pairI.swap(oldI);
     AlignedBuffer<std::int32_t>().swap(oldI);
-    pairI.clear();
-    if (keepStorage && pairI.capacity() < pairs) {
-        AlignedBuffer<std::int32_t>().swap(pairI);  // a growth need not copy the old ones
-        pairI.reserve(pairs + pairs / 8);
-    }
-    pairI.resize(pairs);
+    resizeDiscarding(pairI, pairs, keepStorage ? pairs / 8 : 0);
     prefaultForWrite(pairI, pairs);
     parallelFor(threads, n, [&](std::size_t i) {
         fillShortRun(pairI.data() + rowStart[i], rowStart[i + 1] - rowStart[i],
@@ -287,7 +276,7 @@ void VerletList::buildGatherTable(std::size_t n, int threads) {
     };
     // Slots per particle, then per block (its busiest lane), then their prefix sum.
     AlignedBuffer<std::int32_t> cursor;  // every entry is written by its chunk first
-    const bool keepCursor = n <= kKeptStorageParticles;
+    const bool keepCursor = keepsStorage(n);
     if (keepCursor) cursor.swap(spare_.gatherCursor);
     cursor.resize(n);
     prefaultForWrite(cursor, n);

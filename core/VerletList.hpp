@@ -69,6 +69,7 @@ class VerletList {
     // between builds is then the run's peak, and at 1,638,400 disks the table would add 31
     // bytes per particle to it (295 -> 327) and the second members 12 (-> 307).
     static constexpr std::size_t kKeptStorageParticles = std::size_t{1} << 20;
+    static bool keepsStorage(std::size_t n) { return n <= kKeptStorageParticles; }
     // Frees the storage kept for the next build (SpareStorage below) and the cell binning.
     void releaseSpare();
     // Points the gather table at a pair-force storage of `slots` slots of kPairBlock pairs

@@ -146,7 +146,7 @@ void Engine::releaseScratch() {
     sortGrid_.release();
 }
 
-void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead) {
+void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead, bool driftAhead) {
     const std::size_t pairs = list_.pairCount();
     if (list_.gatherStart.empty()) {  // after releaseScratch(): derive what it freed
         list_.buildGatherTable(p_.size(), settings_.threads);
@@ -208,11 +208,19 @@ void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead) {
     schedule_.beginPass();
     const std::size_t shares = schedule_.shares();
     const bool timed = shares > 1;  // for the balancer; one thread reads no clock
+    // The next drift, kicked by this pass and without a remap: no box control moves the
+    // box in between.
+    KickDriftArgs ahead = kickDriftArgs();
+    ahead.kicked = true;
+    ahead.scaleX = ahead.scaleY = 1.0;
+    if (driftAhead) shareLargest_.assign(shares, 0.0);
     inTeam(settings_.threads, [&](std::size_t first, std::size_t team, auto&&) {
         for (std::size_t u = first; u < shares; u += team) {
             const auto start =
                 timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
             schedule_.run(u, pairBlock, [&](std::size_t c) { sumFn(fa, c); });
+            // Every block that reads this share's particles precedes its chunks' kicks.
+            if (driftAhead) shareLargest_[u] = driftShare(ahead, u);
             if (timed) balancer_.addBusy(u, secondsSince(start));
         }
     });
@@ -221,28 +229,12 @@ void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead) {
 }
 
 void Engine::step(std::int64_t count) {
-    const std::size_t n = p_.size();
     const double listRange = 2.0 * rmax_ + settings_.skin;
     for (std::int64_t s = 0; s < count; ++s) {
-        const KickDriftArgs ka{p_.x.data(),
-                               p_.y.data(),
-                               p_.vx.data(),
-                               p_.vy.data(),
-                               p_.omega.data(),
-                               p_.fx.data(),
-                               p_.fy.data(),
-                               p_.torque.data(),
-                               p_.invMass.data(),
-                               p_.invInertia.data(),
-                               p_.xBuild.data(),
-                               p_.yBuild.data(),
-                               n,
-                               settings_.contact.dt,
-                               pendingScale_[0],
-                               pendingScale_[1],
-                               velocitiesAhead_};
+        const double maxDisp2 = positionsAhead_
+                                    ? *std::max_element(shareLargest_.begin(), shareLargest_.end())
+                                    : drift(kickDriftArgs());
         pendingScale_ = {1.0, 1.0};
-        const double maxDisp2 = drift(ka);
         // Positions and build positions move together under the box map, so the
         // displacement is the non-affine part; the affine change of a listed separation
         // is bounded by the box strain since the build times the list range.
@@ -252,7 +244,15 @@ void Engine::step(std::int64_t count) {
         // Inside step() the velocities may stay half a kick ahead until the next drift;
         // the last step leaves them at the full step.
         velocitiesAhead_ = s + 1 < count;
-        computeForces(true, true, velocitiesAhead_);
+        // With the box fixed the next drift needs nothing from the box controls, and the
+        // force pass runs it too, each thread its share once the share's chunks are
+        // summed: one parallel region per step instead of two, and a thread done early
+        // drifts instead of waiting (the packing at 25,600 disks on two threads 5.97 ->
+        // 5.77 ns per particle-step; inside the force sum's loop instead, chunk by chunk,
+        // it had made 1,638,400 slower).
+        positionsAhead_ = velocitiesAhead_ && controls_[0].mode == AxisMode::Fixed &&
+                          controls_[1].mode == AxisMode::Fixed;
+        computeForces(true, true, velocitiesAhead_, positionsAhead_);
         if (balancer_.endPass(split_)) planForcePassAgain();
         ++step_;
         time_ += settings_.contact.dt;
@@ -265,21 +265,32 @@ void Engine::step(std::int64_t count) {
     }
 }
 
+KickDriftArgs Engine::kickDriftArgs() {
+    return KickDriftArgs{
+        p_.x.data(),       p_.y.data(),          p_.vx.data(),     p_.vy.data(),
+        p_.omega.data(),   p_.fx.data(),         p_.fy.data(),     p_.torque.data(),
+        p_.invMass.data(), p_.invInertia.data(), p_.xBuild.data(), p_.yBuild.data(),
+        p_.size(),         settings_.contact.dt, pendingScale_[0], pendingScale_[1],
+        velocitiesAhead_};
+}
+
+double Engine::driftShare(const KickDriftArgs& ka, std::size_t share) {
+    const std::size_t chunk = VerletList::forceChunkSize(ka.n);
+    const std::size_t begin = std::min(ka.n, split_[share] * chunk);
+    const std::size_t end = std::min(ka.n, split_[share + 1] * chunk);
+    return begin < end ? kernels_.kickDrift(ka, begin, end) : 0.0;
+}
+
 double Engine::drift(const KickDriftArgs& ka) {
-    const auto kd = kernels_.kickDrift;
-    const std::size_t n = ka.n;
     const std::size_t shares = split_.size() - 1;
-    if (shares == 1) return kd(ka, 0, n);
+    if (shares == 1) return driftShare(ka, 0);
     // Each share drifts the particles of its force chunks, which its thread reads next;
     // the largest displacement is a max, exact in any order.
-    const std::size_t chunk = VerletList::forceChunkSize(n);
     shareLargest_.assign(shares, 0.0);
     inTeam(settings_.threads, [&](std::size_t first, std::size_t team, auto&&) {
         for (std::size_t u = first; u < shares; u += team) {
             const auto start = std::chrono::steady_clock::now();
-            const std::size_t begin = std::min(n, split_[u] * chunk);
-            const std::size_t end = std::min(n, split_[u + 1] * chunk);
-            if (begin < end) shareLargest_[u] = kd(ka, begin, end);
+            shareLargest_[u] = driftShare(ka, u);
             balancer_.addBusy(u, secondsSince(start));
         }
     });

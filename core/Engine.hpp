@@ -86,7 +86,11 @@ class Engine {
   private:
     friend struct EngineCheckpointAccess;  // core/EngineCheckpoint.cpp saves and restores
     void rebuildList();
-    void computeForces(bool updateHistory, bool kick, bool kickAhead = false);
+    // driftAhead (with kickAhead, in a box that no control moves): each thread also runs
+    // the next step's drift of its share once the share's chunks are summed, when no block
+    // reads their positions any more; shareLargest_ then holds the displacements.
+    void computeForces(bool updateHistory, bool kick, bool kickAhead = false,
+                       bool driftAhead = false);
     void applyBoxControls();
     void scalePositions(double fx, double fy);
     double kineticNormalStress(int axis) const;  // from the last force pass
@@ -107,6 +111,8 @@ class Engine {
     // The first half kick and the drift (kernels/Integrator.hpp) over the threads' shares:
     // the largest squared displacement since the build.
     double drift(const KickDriftArgs& ka);
+    double driftShare(const KickDriftArgs& ka, std::size_t share);  // the largest displacement
+    KickDriftArgs kickDriftArgs();  // for the next drift, from the current state
     void sizePairScratch();
     // The particles' constants by type, for the force sum (kernels/TypeTable.hpp); none
     // when their types do not fix them or the build gains nothing by it (kTypeTableHelps).
@@ -119,6 +125,7 @@ class Engine {
     std::vector<double> shareLargest_;  // per share: its largest displacement of the drift
     std::array<double, 2> pendingScale_{1.0, 1.0};  // remap owed by the next kick-drift
     bool velocitiesAhead_ = false;      // the last force pass also gave the next first half kick
+    bool positionsAhead_ = false;       // ... and the next drift (computeForces's driftAhead)
     std::vector<double> chunkKinetic_;  // per force chunk: sum m vx^2, sum m vy^2
     PairBlockSums sums_;
     std::array<AxisControl, 2> controls_{};

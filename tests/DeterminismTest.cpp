@@ -38,11 +38,13 @@ struct RunResult {
 // the rest); the grouping must not change the bits. releaseBetweenCalls: the engine's
 // scratch (gather table, pair-force slots) is freed between calls and derived again.
 // shares: before each call, the threads' split of the force chunks is set to the next of
-// these (Engine::setThreadShares), in turn.
+// these (Engine::setThreadShares), in turn. BoxMotion::Fixed: no box control (the force
+// pass then also runs the next step's drift).
+enum class BoxMotion { Controlled, Fixed };
 RunResult run(std::uint32_t effects, int threads, std::int64_t sortEvery,
               std::int64_t steps = kSteps, std::int64_t stepsPerCall = kSteps,
-              bool releaseBetweenCalls = false,
-              const std::vector<std::vector<double>>& shares = {}) {
+              bool releaseBetweenCalls = false, const std::vector<std::vector<double>>& shares = {},
+              BoxMotion box = BoxMotion::Controlled) {
     auto scene = testing::randomScene(1600, 0.9, 42, 0.05, 0.1);
     auto s = testing::settingsFor(effects, 0.05);
     s.contact.gammaN = 0.1;
@@ -52,8 +54,10 @@ RunResult run(std::uint32_t effects, int threads, std::int64_t sortEvery,
     s.sortEvery = sortEvery;
     s.kineticInBarostat = true;
     Engine engine(std::move(scene.particles), scene.box, s);
-    engine.setAxisControl(0, AxisControl::stress(-0.01, 200.0, 1.0));  // slow: stays dense
-    engine.setAxisControl(1, AxisControl::strainRate(-1e-4));
+    if (box == BoxMotion::Controlled) {
+        engine.setAxisControl(0, AxisControl::stress(-0.01, 200.0, 1.0));  // slow: stays dense
+        engine.setAxisControl(1, AxisControl::strainRate(-1e-4));
+    }
     for (std::int64_t done = 0, call = 0; done < steps; done += stepsPerCall, ++call) {
         if (!shares.empty())
             engine.setThreadShares(shares[static_cast<std::size_t>(call) % shares.size()]);
@@ -198,6 +202,29 @@ TEST(Determinism, StepsPerCallDoNotChangeBits) {
         expectIdentical(whole, single, what + ": 1 call vs 200 calls");
         expectIdentical(whole, run(e, 2, 50, 200, 7, true),
                         what + ": 1 call vs calls of 7 on 2 threads, scratch freed between");
+    }
+}
+
+// In a box that no control moves the force pass runs the next step's drift as well, each
+// thread its share once the share's chunks are summed, and the list check reads the
+// displacements found there: the same bits as a drift of its own (one call of one step at
+// a time has none ahead), on one thread and two, the split changed, the list rebuilt.
+TEST(Determinism, StepsPerCallDoNotChangeBitsInAFixedBox) {
+    const std::vector<std::vector<double>> splits{{0.8, 0.2}, {0.3, 0.7}};
+    for (const std::uint32_t e :
+         {std::uint32_t{kFriction | kRotation | kNormalDrag | kTangentialDrag | kGlobalDrag},
+          std::uint32_t{kFriction | kRotation | kGlobalDrag | kTotalCoulomb | kProjectedHistory}}) {
+        const std::string what = describe(EffectSet{e}) + ", fixed box";
+        const auto fixed = [e](int threads, std::int64_t perCall,
+                               const std::vector<std::vector<double>>& shares = {}) {
+            return run(e, threads, 50, 200, perCall, false, shares, BoxMotion::Fixed);
+        };
+        const RunResult single = fixed(1, 1);
+        EXPECT_GE(single.builds, 3) << what;
+        expectIdentical(single, fixed(1, 200), what + ": 200 calls vs 1");
+        expectIdentical(single, fixed(2, 200), what + ": 1 thread, 200 calls vs 2 threads, 1");
+        expectIdentical(single, fixed(2, 30, splits),
+                        what + ": 1 thread vs 2 in calls of 30, the split changed between");
     }
 }
 

@@ -59,7 +59,7 @@ void CellGrid::binOnTeam(const double* x, const double* y, std::size_t n, double
             cellOfParticle_[i] = c;
             ++mine[static_cast<std::size_t>(c)];
         }
-        serial([] {});
+        serial([] {});  // a barrier: every table is counted
         const std::size_t c0 = splitEdge(cells, t, team), c1 = splitEdge(cells, t + 1, team);
         std::int32_t before = 0;  // members of this part's cells before cell c
         for (std::size_t c = c0; c < c1; ++c) {
@@ -78,7 +78,7 @@ void CellGrid::binOnTeam(const double* x, const double* y, std::size_t n, double
             cellStart_[cells] = static_cast<std::int32_t>(n);
         });
         for (std::size_t c = c0; c < c1; ++c) cellStart_[c] += partTotal[t];
-        serial([] {});
+        serial([] {});  // a barrier: the cell starts are final
         for (std::size_t i = i0; i < i1; ++i) {
             const auto c = static_cast<std::size_t>(cellOfParticle_[i]);
             members_[static_cast<std::size_t>(cellStart_[c] + mine[c]++)] =

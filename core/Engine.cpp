@@ -231,7 +231,9 @@ void Engine::computeForces(bool updateHistory, bool kick, bool kickAhead, bool d
 void Engine::step(std::int64_t count) {
     const double listRange = 2.0 * rmax_ + settings_.skin;
     for (std::int64_t s = 0; s < count; ++s) {
-        const double maxDisp2 = positionsAhead_
+        // Velocities ahead in a fixed box: the last force pass ran this drift too
+        // (computeForces's driftAhead; no control changes within a call).
+        const double maxDisp2 = velocitiesAhead_ && boxFixed()
                                     ? *std::max_element(shareLargest_.begin(), shareLargest_.end())
                                     : drift(kickDriftArgs());
         pendingScale_ = {1.0, 1.0};
@@ -250,9 +252,7 @@ void Engine::step(std::int64_t count) {
         // drifts instead of waiting (the packing at 25,600 disks on two threads 5.97 ->
         // 5.77 ns per particle-step; inside the force sum's loop instead, chunk by chunk,
         // it had made 1,638,400 slower).
-        positionsAhead_ = velocitiesAhead_ && controls_[0].mode == AxisMode::Fixed &&
-                          controls_[1].mode == AxisMode::Fixed;
-        computeForces(true, true, velocitiesAhead_, positionsAhead_);
+        computeForces(true, true, velocitiesAhead_, velocitiesAhead_ && boxFixed());
         if (balancer_.endPass(split_)) planForcePassAgain();
         ++step_;
         time_ += settings_.contact.dt;

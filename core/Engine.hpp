@@ -92,6 +92,9 @@ class Engine {
     void computeForces(bool updateHistory, bool kick, bool kickAhead = false,
                        bool driftAhead = false);
     void applyBoxControls();
+    bool boxFixed() const {
+        return controls_[0].mode == AxisMode::Fixed && controls_[1].mode == AxisMode::Fixed;
+    }
     void scalePositions(double fx, double fy);
     double kineticNormalStress(int axis) const;  // from the last force pass
 
@@ -125,7 +128,6 @@ class Engine {
     std::vector<double> shareLargest_;  // per share: its largest displacement of the drift
     std::array<double, 2> pendingScale_{1.0, 1.0};  // remap owed by the next kick-drift
     bool velocitiesAhead_ = false;      // the last force pass also gave the next first half kick
-    bool positionsAhead_ = false;       // ... and the next drift (computeForces's driftAhead)
     std::vector<double> chunkKinetic_;  // per force chunk: sum m vx^2, sum m vy^2
     PairBlockSums sums_;
     std::array<AxisControl, 2> controls_{};

@@ -383,21 +383,27 @@ Observables Engine::observe() const {
     o.contacts = sums_.contacts;
     o.sliding = sums_.sliding;
     o.meanOverlap = sums_.contacts > 0 ? sums_.overlap / sums_.contacts : 0.0;
-    // Fixed-block sums, blocks in order: the same bits for any thread count.
-    const std::size_t n = p_.size();
-    double kxx = 0, kyy = 0, kxy = 0, ekin = 0, erot = 0;
-    for (std::size_t b0 = 0; b0 < n; b0 += kParticleBlock) {
-        double bxx = 0, byy = 0, bxy = 0, bek = 0, ber = 0;
-        for (std::size_t i = b0; i < std::min(n, b0 + kParticleBlock); ++i) {
+    // Fixed-block sums over the threads, added in block order: the same bits for any
+    // thread count.
+    struct BlockSums {
+        double xx, yy, xy, ek, er;
+    };
+    const std::size_t n = p_.size(), blocks = blocksOf(n, kParticleBlock);
+    std::vector<BlockSums> partial(blocks);
+    parallelFor(settings_.threads, blocks, [&](std::size_t b) {
+        double bxx = 0, byy = 0, bxy = 0, ber = 0;
+        for (std::size_t i = b * kParticleBlock; i < std::min(n, (b + 1) * kParticleBlock); ++i) {
             const double m = p_.mass[i];
             bxx += m * p_.vx[i] * p_.vx[i];
             byy += m * p_.vy[i] * p_.vy[i];
             bxy += m * p_.vx[i] * p_.vy[i];
             ber += p_.omega[i] * p_.omega[i] / p_.invInertia[i];
         }
-        bek = 0.5 * (bxx + byy);
-        kxx += bxx, kyy += byy, kxy += bxy, ekin += bek, erot += 0.5 * ber;
-    }
+        partial[b] = BlockSums{bxx, byy, bxy, 0.5 * (bxx + byy), ber};
+    });
+    double kxx = 0, kyy = 0, kxy = 0, ekin = 0, erot = 0;
+    for (const BlockSums& b : partial)
+        kxx += b.xx, kyy += b.yy, kxy += b.xy, ekin += b.ek, erot += 0.5 * b.er;
     o.kxx = -kxx / area;
     o.kyy = -kyy / area;
     o.kxy = -kxy / area;

@@ -9,10 +9,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <iostream>
 #include <limits>
 #include <numbers>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "tests/EngineFixtures.hpp"
@@ -257,6 +259,38 @@ TEST(Stress, KineticStressAndEnergiesOfKnownVelocities) {
     EXPECT_NEAR(p.ekin, ekin, 1e-14);
     EXPECT_NEAR(p.erot, erot, 1e-14);
     EXPECT_NEAR(p.kxy, -kxy / area, 1e-15);
+}
+
+// More particles than one of observe()'s fixed blocks (4096), so that its kinetic sums run
+// over the threads: the same bits on one and two threads, and the plain sums' values.
+TEST(Stress, KineticSumsOverSeveralBlocksHaveTheSameBitsOnAnyThreadCount) {
+    std::vector<Observables> seen;
+    for (const int threads : {1, 2}) {
+        auto scene = testing::randomScene(10000, 0.5, 7, 0.2, 0.3);
+        auto s = testing::settingsFor(kFriction | kRotation, 0.01);
+        s.threads = threads;
+        Engine engine(std::move(scene.particles), scene.box, s);
+        seen.push_back(engine.observe());
+        const ParticleStore& p = engine.particles();
+        double kxx = 0, ekin = 0, erot = 0;
+        for (std::size_t i = 0; i < p.size(); ++i) {
+            kxx += p.mass[i] * p.vx[i] * p.vx[i];
+            ekin += 0.5 * p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i]);
+            erot += 0.5 * p.omega[i] * p.omega[i] / p.invInertia[i];
+        }
+        const double area = engine.box().area();
+        ASSERT_GT(ekin, 0.0);
+        ASSERT_GT(erot, 0.0);
+        EXPECT_NEAR(seen.back().kxx, -kxx / area, 1e-12 * kxx / area);
+        EXPECT_NEAR(seen.back().ekin, ekin, 1e-12 * ekin);
+        EXPECT_NEAR(seen.back().erot, erot, 1e-12 * erot);
+    }
+    const Observables &a = seen[0], &b = seen[1];
+    for (const auto& [name, x, y] :
+         {std::tuple{"kxx", a.kxx, b.kxx}, std::tuple{"kyy", a.kyy, b.kyy},
+          std::tuple{"kxy", a.kxy, b.kxy}, std::tuple{"ekin", a.ekin, b.ekin},
+          std::tuple{"erot", a.erot, b.erot}})
+        EXPECT_EQ(std::memcmp(&x, &y, sizeof x), 0) << name << ": " << x << " vs " << y;
 }
 
 }  // namespace

@@ -8,8 +8,8 @@
 // sliding contacts and hence the cost are the same however many iterations run.
 //
 // Counters: ns_per_particle_step (time of one evaluation / N), ns_per_pair (/ listed
-// pairs), pairs_per_particle (half list, skin 0.3), contacts_per_particle (touching pairs / N),
-// sliding_per_contact.
+// pairs), ns_per_contact (/ touching pairs), pairs_per_particle (half list, skin 0.3),
+// contacts_per_particle (touching pairs / N), sliding_per_contact.
 #include <algorithm>
 #include <string>
 #include <vector>
@@ -72,6 +72,9 @@ void pairForces(benchmark::State& state, std::uint32_t bits, bool simd, std::int
         std::string("kernel=") + (simd ? "simd" : "scalar") + " effects=" + describe(effects)));
     state.counters["ns_per_particle_step"] = timer.nsPer(state, static_cast<double>(n));
     state.counters["ns_per_pair"] = timer.nsPer(state, static_cast<double>(pairs));
+    // Every listed pair costs alike (masks, no branches); per touching pair, the cost of a
+    // contact as a packing of this coordination pays it.
+    state.counters["ns_per_contact"] = total.contacts > 0 ? timer.nsPer(state, total.contacts) : 0;
     state.counters["pairs_per_particle"] = static_cast<double>(pairs) / static_cast<double>(n);
     state.counters["contacts_per_particle"] = total.contacts / static_cast<double>(n);
     state.counters["sliding_per_contact"] = total.contacts > 0 ? total.sliding / total.contacts : 0;

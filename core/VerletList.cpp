@@ -76,9 +76,10 @@ void VerletList::build(const ParticleStore& p, const Box& box, double skin, int 
     newRowStart[0] = 0;
     if (keepStorage && spare_.searchBuffers.size() < static_cast<std::size_t>(threads))
         spare_.searchBuffers.resize(static_cast<std::size_t>(threads));
-    {  // the search copies particle fields into the spare storage, which the merge takes
+    {  // a large list's search copies particle fields into the spare storage that the
+       // merge then takes
         const PartnerSearch search(p, box, skin, usedCells_ ? &grid_ : nullptr, threads,
-                                   spare_.history[0]);
+                                   keepStorage ? spare_.memberFields : spare_.history[0]);
         inTeam(threads, [&](std::size_t t, std::size_t team, auto&& serial) {
             const auto rowAt = [&](std::size_t u) -> std::size_t {  // first row of share u
                 if (rowShares.size() != team || u == 0 || u == team) return n * u / team;

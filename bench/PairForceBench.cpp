@@ -72,8 +72,8 @@ void pairForces(benchmark::State& state, std::uint32_t bits, bool simd, std::int
         std::string("kernel=") + (simd ? "simd" : "scalar") + " effects=" + describe(effects)));
     state.counters["ns_per_particle_step"] = timer.nsPer(state, static_cast<double>(n));
     state.counters["ns_per_pair"] = timer.nsPer(state, static_cast<double>(pairs));
-    // Every listed pair costs alike (masks, no branches); per touching pair, the cost of a
-    // contact as a packing of this coordination pays it.
+    // Every listed pair costs alike (masks, no branches); per touching pair, what each
+    // contact costs with the listed pairs that do not touch included.
     state.counters["ns_per_contact"] = total.contacts > 0 ? timer.nsPer(state, total.contacts) : 0;
     state.counters["pairs_per_particle"] = static_cast<double>(pairs) / static_cast<double>(n);
     state.counters["contacts_per_particle"] = total.contacts / static_cast<double>(n);

@@ -197,6 +197,13 @@ inline EngineSettings settingsFor(std::uint32_t bits, int threads, bool simd = t
     return s;
 }
 
+// The box controls of the strain-controlled biaxial test (biaxial.in): y compressed at
+// engineering rate 1e-5, a Berendsen barostat on x at p0 = 0.01 with period 1.
+inline void setBiaxialControls(Engine& engine) {
+    engine.setAxisControl(0, AxisControl::stress(-0.01, 1.0, 1.0));
+    engine.setAxisControl(1, AxisControl::strainRate(-1e-5));
+}
+
 // "SoA N=6400 threads=2 avx512bw x8 effects=..." for state.SetLabel.
 inline std::string label(std::int64_t n, int threads, const std::string& extra = "") {
     std::string s = "SoA N=" + std::to_string(n) + " threads=" + std::to_string(threads) + " " +

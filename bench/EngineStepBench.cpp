@@ -23,8 +23,7 @@ void engineStep(benchmark::State& state, std::uint32_t bits, double mu, std::int
     EngineSettings settings = settingsFor(bits, threads);
     settings.contact.mu = mu;
     Engine engine(pk.particles, pk.box, settings);
-    engine.setAxisControl(0, AxisControl::stress(-0.01, 1.0, 1.0));
-    engine.setAxisControl(1, AxisControl::strainRate(-1e-5));
+    setBiaxialControls(engine);
     engine.step(10);
     const std::int64_t builds0 = engine.listBuilds(), steps0 = engine.stepCount();
     // Several steps per call, as the protocols run them (a call ends with the box remap

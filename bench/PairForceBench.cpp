@@ -28,8 +28,7 @@ void pairForces(benchmark::State& state, std::uint32_t bits, bool simd, std::int
     // The engine sorts the store along cells and builds the list, as in a run.
     Engine engine(pk.particles, pk.box, settingsFor(bits, threads, simd));
     constexpr std::int64_t kWarmSteps = 400;
-    engine.setAxisControl(0, AxisControl::stress(-0.01, 1.0, 1.0));
-    engine.setAxisControl(1, AxisControl::strainRate(-1e-5));
+    setBiaxialControls(engine);
     engine.step(kWarmSteps);
     const ParticleStore& p = engine.particles();
     VerletList list = engine.list();

@@ -15,8 +15,7 @@ namespace {
 void observeStress(benchmark::State& state, std::int64_t n, int threads) {
     const Packing& pk = packing(n);
     Engine engine(pk.particles, pk.box, settingsFor(kLammpsBiaxial, threads));
-    engine.setAxisControl(0, AxisControl::stress(-0.01, 1.0, 1.0));
-    engine.setAxisControl(1, AxisControl::strainRate(-1e-5));
+    setBiaxialControls(engine);
     engine.step(400);  // velocities and spins of a sheared packing, not the data file's zeros
     double sink = 0.0;
     LoopTimer timer;

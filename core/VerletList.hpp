@@ -61,13 +61,14 @@ class VerletList {
     // Up to this many particles a build reuses the storage of the last one for the gather
     // table, the pair indices, the row starts, the cell binning, the search's member copies
     // and its own scratch (kept as spare until then, SpareStorage): no unmapping, no fresh
-    // pages to fault in and zero, and with a stable split each thread rewrites lines it
-    // wrote last time instead of lines another core zeroed. Relax scene, window cost (ns per
+    // pages to fault in and zero, and with a stable split each thread rewrites lines it wrote
+    // last time instead of lines another core zeroed. Relax scene, window cost (ns per
     // particle-step), interleaved, one / two threads: at 102,400 disks the table 34.2 -> 33.0
-    // / 20.1 -> 18.1, then the rest 33.4 -> 30.2 / 16.3 -> 16.5; at 409,600 the second members 41.9
-    // -> 39.5 / 24.2 -> 22.2, then the rest 39.1 -> 37.3 / 22.0 -> 20.3. Beyond it all are freed:
-    // the memory between builds is then the run's peak, and at 1,638,400 disks the table would add
-    // 31 bytes per particle to it (295 -> 327) and the second members 12 (-> 307).
+    // / 20.1 -> 18.1, then the rest 33.4 -> 30.2 / 16.3 -> 16.5; at 409,600 the second members
+    // 41.9 -> 39.5 / 24.2 -> 22.2, then the rest 39.1 -> 37.3 / 22.0 -> 20.3. Beyond it all
+    // are freed: the memory between builds is then the run's peak, and at 1,638,400 disks the
+    // table would add 31 bytes per particle to it (295 -> 327) and the second members 12
+    // (-> 307).
     static constexpr std::size_t kKeptStorageParticles = std::size_t{1} << 20;
     static bool keepsStorage(std::size_t n) { return n <= kKeptStorageParticles; }
     // Frees the storage kept for the next build (SpareStorage below) and the cell binning.

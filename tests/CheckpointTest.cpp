@@ -45,15 +45,7 @@ class Checkpoint : public ::testing::Test {
 // The tests that run whole samples (label `slow`: minutes under the sanitizers).
 class CheckpointSample : public Checkpoint {};
 
-template <class V>
-bool sameBits(const V& a, const V& b) {
-    return a.size() == b.size() &&
-           (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0);
-}
-
-bool sameBits(double a, double b) {
-    return std::memcmp(&a, &b, sizeof a) == 0;
-}
+using testing::sameBits;
 
 // Every state an engine exposes, bit for bit; empty when identical.
 std::string engineDifferences(const Engine& a, const Engine& b) {

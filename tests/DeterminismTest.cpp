@@ -67,15 +67,7 @@ RunResult run(std::uint32_t effects, int threads, std::int64_t sortEvery,
     return RunResult{engine.particles(), engine.list(), engine.observe(), engine.listBuilds()};
 }
 
-template <class V>
-bool sameBits(const V& a, const V& b) {
-    return a.size() == b.size() &&
-           (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0);
-}
-
-bool sameBits(double a, double b) {
-    return std::memcmp(&a, &b, sizeof a) == 0;
-}
+using testing::sameBits;
 
 void expectIdentical(const RunResult& a, const RunResult& b, const std::string& what) {
     const ParticleStore &p = a.particles, &q = b.particles;

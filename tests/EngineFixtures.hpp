@@ -2,6 +2,7 @@
 // Small hand-built scenes for the physics tests.
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <numbers>
 #include <vector>
 
@@ -81,6 +82,17 @@ inline RandomScene randomScene(std::int64_t n, double packingFraction, std::uint
         p.vy[i] -= py / m;
     }
     return s;
+}
+
+// Bitwise equality, for results that must not depend on threads, splits or resumes.
+template <class V>
+bool sameBits(const V& a, const V& b) {
+    return a.size() == b.size() &&
+           (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0);
+}
+
+inline bool sameBits(double a, double b) {
+    return std::memcmp(&a, &b, sizeof a) == 0;
 }
 
 }  // namespace grains::testing

@@ -9,7 +9,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <iostream>
 #include <limits>
 #include <numbers>
@@ -290,7 +289,7 @@ TEST(Stress, KineticSumsOverSeveralBlocksHaveTheSameBitsOnAnyThreadCount) {
          {std::tuple{"kxx", a.kxx, b.kxx}, std::tuple{"kyy", a.kyy, b.kyy},
           std::tuple{"kxy", a.kxy, b.kxy}, std::tuple{"ekin", a.ekin, b.ekin},
           std::tuple{"erot", a.erot, b.erot}})
-        EXPECT_EQ(std::memcmp(&x, &y, sizeof x), 0) << name << ": " << x << " vs " << y;
+        EXPECT_TRUE(testing::sameBits(x, y)) << name << ": " << x << " vs " << y;
 }
 
 }  // namespace
